@@ -1,0 +1,47 @@
+"""Validation of array arguments at the public boundary (never ``assert``)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cdrr_pin.errors import NonFiniteError, ShapeError
+
+FloatArray = NDArray[np.float64]
+
+
+def as_vector(name: str, value: ArrayLike, size: int) -> FloatArray:
+    """Return ``value`` as a float64 vector of length ``size``, or raise a clear error.
+
+    Args:
+        name: Argument name used in the message, e.g. ``"q"``.
+        value: Anything numpy can turn into an array.
+        size: Expected length.
+
+    Raises:
+        ShapeError: The array is not of shape ``(size,)``.
+        NonFiniteError: The array contains NaN or inf.
+    """
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(name, (size,), f"a value numpy cannot read as floats ({exc})") from None
+    if arr.shape != (size,):
+        raise ShapeError(name, (size,), arr.shape)
+    if not np.isfinite(arr).all():
+        raise NonFiniteError(name, int(np.flatnonzero(~np.isfinite(arr))[0]))
+    return arr
+
+
+def as_matrix(name: str, value: ArrayLike, shape: tuple[int | None, int | None]) -> FloatArray:
+    """Return ``value`` as a finite float64 matrix whose shape matches ``shape`` (None: any)."""
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(name, shape, f"a value numpy cannot read as floats ({exc})") from None
+    if arr.ndim != 2 or any(s is not None and s != a for s, a in zip(shape, arr.shape)):
+        raise ShapeError(name, tuple("any" if s is None else s for s in shape), arr.shape)
+    if not np.isfinite(arr).all():
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise NonFiniteError(name, tuple(int(i) for i in bad))
+    return arr

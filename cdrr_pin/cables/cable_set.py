@@ -1,0 +1,352 @@
+"""Cable sets as data: a TOML file of anchors, attachment frames and tension bounds.
+
+A cable i runs from its attachment point P_i(q) on a link to its anchor E_i, fixed in the world
+(Eq. 1: E_i − R_i = L_i t_i). Its length is L_i = ‖E_i − P_i(q)‖ and its unit direction
+t_i = (E_i − P_i)/L_i points from the attachment to the anchor. A tension F_i ≥ 0 pulls the link
+along t_i, so the joint torque of all cables is τ = A(q) F with the structure matrix
+A(q) = J_cᵀ (Eqs. 6-9), column i = J_Piᵀ t_i = −(∂L_i/∂q)ᵀ (Eq. 4).
+
+File format (all lengths in [m] in the frames named, tensions in [N])::
+
+    [defaults]            # optional: bounds for cables that give none
+    f_min = 1.0
+    f_max = 150.0
+
+    [[cable]]
+    name = "cable1"
+    anchor = [-0.53, 0.03, -0.28]   # world frame
+    frame = "cable1"                # a frame of the URDF
+    offset = [0.0, 0.0, 0.0]        # optional, in that frame
+    f_min = 1.0                     # optional when [defaults] gives it
+    f_max = 150.0
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from cdrr_pin.errors import CableSetError, FrameNotFound
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python 3.10 only
+    import tomli as tomllib
+
+FloatArray = NDArray[np.float64]
+
+DEFAULT_F_MIN = 1.0  # [N] a cable must stay taut
+DEFAULT_F_MAX = 150.0  # [N] what a rehabilitation motor can give
+MIN_LENGTH = 1e-9  # [m] below this a cable has no direction
+
+_CABLE_KEYS = {"name", "anchor", "frame", "offset", "f_min", "f_max"}
+_REQUIRED_KEYS = ("name", "anchor", "frame")
+_DEFAULT_KEYS = {"f_min", "f_max"}
+_TOP_KEYS = {"cable", "defaults", "description"}
+
+
+@dataclass(frozen=True)
+class Cable:
+    """One cable: anchor in the world, attachment frame (plus offset), tension bounds.
+
+    Attributes:
+        name: Unique cable name.
+        anchor: Anchor point E_i in the world frame [m].
+        frame: Name of the model frame the cable is attached to.
+        offset: Attachment point in that frame [m].
+        f_min: Minimum tension [N] (≥ 0: cables only pull).
+        f_max: Maximum tension [N].
+    """
+
+    name: str
+    anchor: tuple[float, float, float]
+    frame: str
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    f_min: float = DEFAULT_F_MIN
+    f_max: float = DEFAULT_F_MAX
+
+
+def _point(source: str, cable: str, key: str, value: Any) -> tuple[float, float, float]:
+    if (
+        not isinstance(value, Sequence)
+        or isinstance(value, str)
+        or len(value) != 3
+        or not all(isinstance(x, int | float) and not isinstance(x, bool) for x in value)
+    ):
+        raise CableSetError(source, f"must be a list of 3 numbers [m], got {value!r}", cable, key)
+    pt = (float(value[0]), float(value[1]), float(value[2]))
+    if not all(math.isfinite(x) for x in pt):
+        raise CableSetError(source, f"must be finite, got {value!r}", cable, key)
+    return pt
+
+
+def _tension(source: str, cable: str | None, key: str, value: Any) -> float:
+    if not isinstance(value, int | float) or isinstance(value, bool):
+        raise CableSetError(source, f"must be a number [N], got {value!r}", cable, key)
+    f = float(value)
+    if not math.isfinite(f):
+        raise CableSetError(source, f"must be finite, got {value!r}", cable, key)
+    return f
+
+
+@dataclass(frozen=True)
+class CableSet:
+    """An ordered, validated set of cables (the order is the order of F and of A's columns)."""
+
+    cables: tuple[Cable, ...]
+    source: str = "<cable set>"
+    description: str = ""
+    _names: tuple[str, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        seen: set[str] = set()
+        for c in self.cables:
+            if not c.name:
+                raise CableSetError(self.source, "cable name must not be empty", c.name, "name")
+            if c.name in seen:
+                raise CableSetError(self.source, "duplicate cable name", c.name, "name")
+            seen.add(c.name)
+            _point(self.source, c.name, "anchor", c.anchor)
+            _point(self.source, c.name, "offset", c.offset)
+            f_min = _tension(self.source, c.name, "f_min", c.f_min)
+            f_max = _tension(self.source, c.name, "f_max", c.f_max)
+            if f_min < 0.0:
+                raise CableSetError(
+                    self.source, f"must be >= 0 (cables only pull), got {f_min:g} N", c.name,
+                    "f_min",
+                )
+            if f_min > f_max:
+                raise CableSetError(
+                    self.source, f"f_min = {f_min:g} N is larger than f_max = {f_max:g} N",
+                    c.name, "f_min",
+                )
+        if not self.cables:
+            raise CableSetError(self.source, "no cable defined (add [[cable]] tables)")
+        object.__setattr__(self, "_names", tuple(c.name for c in self.cables))
+
+    def __len__(self) -> int:
+        return len(self.cables)
+
+    def __iter__(self) -> Iterator[Cable]:
+        return iter(self.cables)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Cable names in order."""
+        return self._names
+
+    @property
+    def f_min(self) -> FloatArray:
+        """Minimum tensions [N], one per cable."""
+        return np.array([c.f_min for c in self.cables])
+
+    @property
+    def f_max(self) -> FloatArray:
+        """Maximum tensions [N], one per cable."""
+        return np.array([c.f_max for c in self.cables])
+
+    @property
+    def anchors(self) -> FloatArray:
+        """Anchor points E_i in the world frame (m×3) [m]."""
+        return np.array([c.anchor for c in self.cables])
+
+    def build_geometry(self, model: pin.Model) -> CableGeometry:
+        """Resolve the frames in ``model`` and precompute everything the fast path needs.
+
+        Raises:
+            FrameNotFound: A cable names a frame the model lacks (the message lists them).
+            CableSetError: A cable has zero length at the model's neutral configuration.
+        """
+        return CableGeometry(self, model)
+
+    @staticmethod
+    def from_mapping(data: Mapping[str, Any], source: str = "<cable set>") -> CableSet:
+        """Build a cable set from parsed TOML (see the module docstring for the format)."""
+        unknown = set(data) - _TOP_KEYS
+        if unknown:
+            raise CableSetError(
+                source, f"unknown top-level key(s) {sorted(unknown)}; expected {sorted(_TOP_KEYS)}"
+            )
+        defaults_raw = data.get("defaults", {})
+        if not isinstance(defaults_raw, Mapping):
+            raise CableSetError(source, "[defaults] must be a table", field="defaults")
+        bad = set(defaults_raw) - _DEFAULT_KEYS
+        if bad:
+            raise CableSetError(
+                source, f"unknown key(s) {sorted(bad)} in [defaults]; expected f_min, f_max",
+                field="defaults",
+            )
+        defaults = {k: _tension(source, None, k, v) for k, v in defaults_raw.items()}
+        raw = data.get("cable")
+        if not isinstance(raw, list) or not raw:
+            raise CableSetError(source, "no cable defined (add [[cable]] tables)", field="cable")
+        cables = []
+        for i, entry in enumerate(raw):
+            label = entry.get("name") if isinstance(entry, Mapping) else None
+            label = str(label) if isinstance(label, str) else f"#{i + 1}"
+            if not isinstance(entry, Mapping):
+                raise CableSetError(source, "each [[cable]] must be a table", label)
+            unknown = set(entry) - _CABLE_KEYS
+            if unknown:
+                raise CableSetError(
+                    source, f"unknown field; expected one of {sorted(_CABLE_KEYS)}", label,
+                    sorted(unknown)[0],
+                )
+            for key in _REQUIRED_KEYS:
+                if key not in entry:
+                    raise CableSetError(source, "missing required field", label, key)
+            for key in ("f_min", "f_max"):
+                if key not in entry and key not in defaults:
+                    raise CableSetError(
+                        source, "missing required field (give it here or in [defaults])", label,
+                        key,
+                    )
+            if not isinstance(entry["name"], str):
+                raise CableSetError(source, "must be a string", label, "name")
+            if not isinstance(entry["frame"], str):
+                raise CableSetError(source, "must be a frame name (string)", label, "frame")
+            cables.append(
+                Cable(
+                    name=entry["name"],
+                    anchor=_point(source, label, "anchor", entry["anchor"]),
+                    frame=entry["frame"],
+                    offset=_point(source, label, "offset", entry.get("offset", (0.0, 0.0, 0.0))),
+                    f_min=_tension(source, label, "f_min", entry.get("f_min", defaults.get("f_min"))),
+                    f_max=_tension(source, label, "f_max", entry.get("f_max", defaults.get("f_max"))),
+                )
+            )
+        description = data.get("description", "")
+        return CableSet(tuple(cables), source=source, description=str(description))
+
+
+def load_cable_set(path: str | os.PathLike[str]) -> CableSet:
+    """Read and validate a cable set TOML file.
+
+    Raises:
+        CableSetError: The file is missing, not valid TOML, or a cable is invalid (the message
+            names the file, the cable and the field).
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CableSetError(p, f"cable set file cannot be read ({exc})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CableSetError(p, f"not valid TOML: {exc}") from None
+    return CableSet.from_mapping(data, source=str(p))
+
+
+class CableGeometry:
+    """Precomputed, model-bound cable data: the vectorised kinematics of all cables at once.
+
+    One call to Pinocchio's ``computeJointJacobians`` gives the placements of all joints and
+    their motion subspaces in the world frame (linear part at the world origin). Every cable is
+    then handled in numpy without a per-cable loop:
+
+    * P_i = H_j(i) r_i, the attachment points from the parent joints' placements (one matmul),
+    * w̃_i = [E_i − P_i ; P_i × E_i], the unnormalised unit wrench about the world origin
+      (affine in P_i, so one batched matmul with precomputed [−I ; −[E_i]×]),
+    * L_i = ‖E_i − P_i‖, w_i = w̃_i / L_i (the cable's unit pulling wrench),
+    * A = (Jᵀ W) ∘ S, with S the support mask (cable i moves only the joints that carry it).
+    """
+
+    def __init__(self, cables: CableSet, model: pin.Model) -> None:
+        self.cables = cables
+        frame_names = [f.name for f in model.frames]
+        parents: list[int] = []
+        local = np.zeros((len(cables), 4))
+        for i, c in enumerate(cables):
+            if not model.existFrame(c.frame):
+                raise FrameNotFound(
+                    c.frame, frame_names, where=f"the model (cable {c.name!r}, field 'frame')"
+                )
+            frame = model.frames[model.getFrameId(c.frame)]
+            parent = int(frame.parentJoint)
+            parents.append(parent)
+            local[i, :3] = frame.placement.act(np.array(c.offset))
+            local[i, 3] = 1.0
+        self.parent_joints = np.array(parents)
+        self.unique_parents = sorted(set(parents))
+        self._group = np.array([self.unique_parents.index(p) for p in parents])
+        self._local = local[:, :, None]  # (m, 4, 1) homogeneous points in the parent joint frames
+        e = cables.anchors
+        self._e = e
+        skew = np.zeros((len(cables), 3, 3))
+        skew[:, 0, 1], skew[:, 0, 2] = -e[:, 2], e[:, 1]
+        skew[:, 1, 0], skew[:, 1, 2] = e[:, 2], -e[:, 0]
+        skew[:, 2, 0], skew[:, 2, 1] = -e[:, 1], e[:, 0]
+        # w̃ = k + K P: first three rows E − P, last three P × E = −[E]× P.
+        self._k = np.concatenate([e, np.zeros_like(e)], axis=1)  # (m, 6)
+        self._kmat = np.concatenate([-np.broadcast_to(np.eye(3), skew.shape), -skew], axis=1)
+        support = np.zeros((model.nv, len(cables)))
+        for i, j in enumerate(parents):
+            for s in model.supports[j]:
+                if s == 0:
+                    continue
+                jm = model.joints[s]
+                support[jm.idx_v : jm.idx_v + jm.nv, i] = 1.0
+        self.support = support  # (nv, m)
+        data = model.createData()
+        q0 = pin.neutral(model)
+        lengths = self.lengths(model, data, q0)
+        short = np.flatnonzero(lengths < MIN_LENGTH)
+        if short.size:
+            c = cables.cables[int(short[0])]
+            raise CableSetError(
+                cables.source,
+                "anchor coincides with the attachment point (zero cable length at the neutral "
+                "configuration); move the anchor or the offset",
+                c.name, "anchor",
+            )
+
+    def points(self, model: pin.Model, data: pin.Data) -> FloatArray:
+        """Attachment points P_i in the world (m×3) [m], after a kinematics pass on ``data``."""
+        h = np.stack([data.oMi[j].homogeneous[:3] for j in self.unique_parents])
+        return np.asarray((h[self._group] @ self._local)[:, :, 0])
+
+    def lengths(self, model: pin.Model, data: pin.Data, q: NDArray[np.float64]) -> FloatArray:
+        """Cable lengths L_i(q) [m]."""
+        pin.forwardKinematics(model, data, q)
+        d = self._e - self.points(model, data)
+        return np.asarray(np.sqrt(np.einsum("ij,ij->i", d, d)))
+
+    def _check_lengths(self, lengths: FloatArray, q: ArrayLike) -> None:
+        if lengths.min() < MIN_LENGTH:
+            i = int(np.argmin(lengths))
+            raise CableSetError(
+                self.cables.source,
+                f"zero cable length at q = {np.asarray(q).tolist()}: the attachment point "
+                "reaches the anchor, the cable has no direction",
+                self.cables.cables[i].name, "anchor",
+            )
+
+    def kinematics(
+        self, model: pin.Model, data: pin.Data, q: NDArray[np.float64]
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Lengths (m,), unit directions t_i (m×3) and structure matrix A (nv×m), one pass."""
+        jac = pin.computeJointJacobians(model, data, q)  # (6, nv), world frame
+        p = self.points(model, data)
+        wt = self._k + (self._kmat @ p[:, :, None])[:, :, 0]  # (m, 6)
+        lengths = np.sqrt(np.einsum("ij,ij->i", wt[:, :3], wt[:, :3]))
+        if lengths.min() < MIN_LENGTH:
+            self._check_lengths(lengths, q)
+        w = wt / lengths[:, None]
+        a = (jac.T @ w.T) * self.support
+        return lengths, w[:, :3], a
+
+    def structure_matrix(
+        self, model: pin.Model, data: pin.Data, q: NDArray[np.float64]
+    ) -> FloatArray:
+        """A(q) = J_cᵀ (nv×m): τ = A F [m, i.e. N·m per N]."""
+        return self.kinematics(model, data, q)[2]

@@ -1,0 +1,131 @@
+"""Wrench closure of a cable-driven arm at one configuration (Eqs. 13-15).
+
+The cables can produce every joint torque with positive tensions exactly when A(q) has full row
+rank n and its null space contains a vector with all entries strictly positive (then any
+particular solution F_p plus a large enough multiple of that vector is positive).
+
+The *margin* is the largest value of min_i F_i over unit-norm null-space vectors F:
+
+.. math:: \\mu = \\max_{F \\in \\ker A,\\ \\|F\\|_2 = 1} \\min_i F_i
+
+For one redundant cable (null space ξ) this is min_i |ξ_i| / ‖ξ‖ when ξ is one-signed. In
+general it is 1/‖y*‖ where y* solves the least-distance problem min ‖y‖ s.t. N y ≥ 1 (N an
+orthonormal null-space basis), solved exactly by non-negative least squares (Lawson-Hanson).
+A margin ≤ 0 means the arm is not wrench-closed there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import nnls
+
+from cdrr_pin._checks import as_matrix
+
+FloatArray = NDArray[np.float64]
+
+RANK_TOL = 1e-9  # relative to the largest singular value
+
+
+@dataclass(frozen=True)
+class ClosureReport:
+    """Evidence of (the lack of) wrench closure.
+
+    Attributes:
+        rank: Numerical rank of A.
+        n: Number of joints (rows of A).
+        m: Number of cables (columns of A).
+        null_space: Orthonormal basis of ker A (m×r); for r = 1 signed so that its sum is ≥ 0.
+        positive_null_vector: The unit null-space vector that maximises min_i F_i (m,), or None.
+        margin: max over unit null-space vectors of min_i F_i (≤ 0: not wrench-closed).
+        sigma_min: Smallest singular value of A [m].
+        condition: Condition number of A.
+    """
+
+    rank: int
+    n: int
+    m: int
+    null_space: FloatArray
+    positive_null_vector: FloatArray | None
+    margin: float
+    sigma_min: float
+    condition: float
+
+    @property
+    def redundancy(self) -> int:
+        """Degree of redundancy r = m − n."""
+        return self.m - self.n
+
+    @property
+    def full_rank(self) -> bool:
+        """A has rank n (every joint torque direction is reachable without sign constraints)."""
+        return self.rank == self.n
+
+    @property
+    def wrench_closed(self) -> bool:
+        """Full rank and a strictly positive null-space vector exists."""
+        return self.full_rank and self.margin > 0.0
+
+    def summary(self) -> str:
+        """One line for people."""
+        state = "wrench-closed" if self.wrench_closed else "NOT wrench-closed"
+        why = "" if self.full_rank else f" (rank {self.rank} < {self.n})"
+        if self.m <= self.n:
+            why += f" ({self.m} cables for {self.n} joints: at least {self.n + 1} are needed)"
+        return (
+            f"{state}{why}: margin {self.margin:.4f}, sigma_min {self.sigma_min:.4g} m, "
+            f"cond {self.condition:.3g}"
+        )
+
+
+def _margin(null: FloatArray) -> tuple[float, FloatArray | None]:
+    m, r = null.shape
+    if r == 0:
+        return 0.0, None
+    if r == 1:
+        xi = null[:, 0]
+        return float(xi.min() / np.linalg.norm(xi)), xi / np.linalg.norm(xi)
+    # Least distance: min ||y|| s.t. N y >= 1, via NNLS on E = [N^T; 1^T], f = e_{r+1}.
+    e = np.vstack([null.T, np.ones((1, m))])
+    f = np.zeros(r + 1)
+    f[-1] = 1.0
+    u, _ = nnls(e, f)
+    res = e @ u - f
+    if abs(res[-1]) < 1e-12:  # infeasible: no y with N y >= 1
+        return 0.0, None
+    y = -res[:r] / res[-1]
+    fvec = null @ y
+    norm = float(np.linalg.norm(fvec))
+    fvec = fvec / norm
+    return float(fvec.min()), fvec
+
+
+def wrench_closure(a: ArrayLike) -> ClosureReport:
+    """Check wrench closure of a structure matrix A (n×m, τ = A F).
+
+    Args:
+        a: Structure matrix A(q) [N·m/N].
+
+    Returns:
+        The report with rank, null space, margin and conditioning.
+    """
+    mat = as_matrix("A", a, (None, None))
+    n, m = mat.shape
+    u, s, vt = np.linalg.svd(mat)
+    tol = RANK_TOL * (s[0] if s.size else 1.0)
+    rank = int((s > tol).sum())
+    null = vt[rank:].T.copy()  # (m, m - rank)
+    if null.shape[1] == 1 and null[:, 0].sum() < 0:
+        null = -null
+    sigma_min = float(s[-1]) if s.size == min(n, m) and rank == min(n, m) else 0.0
+    cond = float(s[0] / s[-1]) if sigma_min > 0 else float("inf")
+    if rank < n or m <= n:
+        margin, vec = (_margin(null) if null.shape[1] else (0.0, None))
+        margin = min(margin, 0.0) if rank < n else margin
+        if m <= n:
+            margin, vec = min(margin, 0.0), None
+    else:
+        margin, vec = _margin(null)
+    return ClosureReport(rank, n, m, null, vec if margin > 0 else None, margin, sigma_min, cond)

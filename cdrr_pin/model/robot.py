@@ -1,0 +1,261 @@
+"""`CableRobot`: one Pinocchio model and data, its frames, and its cables.
+
+Dynamics follow Eq. 5 of the paper, ``M(q) q̈ + C(q, q̇) q̇ + G(q) = τ``, computed by Pinocchio
+(CRBA for M, the Coriolis matrix algorithm for C, RNEA for G and inverse dynamics, ABA for
+forward dynamics). Angles [rad], lengths [m], torques [N·m], SI units throughout.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from cdrr_pin._checks import as_vector
+from cdrr_pin.errors import FrameNotFound, InvalidArgument, MalformedUrdf, UrdfNotFound
+from cdrr_pin.model import resources
+
+if TYPE_CHECKING:
+    from cdrr_pin.cables.cable_set import CableGeometry, CableSet
+
+FloatArray = NDArray[np.float64]
+
+HAND_FRAME = "hand"
+
+
+def load_pinocchio_model(urdf: str | os.PathLike[str]) -> pin.Model:
+    """Parse a URDF into a Pinocchio model, with errors that name the file.
+
+    Raises:
+        UrdfNotFound: The path does not exist or is not a readable file.
+        MalformedUrdf: The file exists but is not a URDF Pinocchio can read.
+    """
+    path = Path(urdf)
+    if not path.is_file():
+        raise UrdfNotFound(path, "URDF file not found (check the path)")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UrdfNotFound(path, f"URDF file cannot be read ({exc})") from None
+    if "<robot" not in text:
+        raise MalformedUrdf(path, "not a URDF: no <robot> element found")
+    try:
+        return pin.buildModelFromUrdf(str(path))
+    except (RuntimeError, ValueError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise MalformedUrdf(path, f"malformed URDF, Pinocchio could not parse it: {first}") from None
+
+
+class CableRobot:
+    """A serial arm (Pinocchio model) driven by cables.
+
+    Args:
+        model: The Pinocchio model (not copied: pass a copy if you keep using it).
+        cables: The cable set attached to the model's frames, or None for a robot without cables.
+        hand_frame: Name of the frame whose position is the task ("end effector").
+        source: Where the model came from, for messages.
+
+    Raises:
+        FrameNotFound: ``hand_frame`` is not a frame of the model (the message lists the frames).
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        cables: CableSet | None = None,
+        hand_frame: str = HAND_FRAME,
+        source: str = "the model",
+    ) -> None:
+        self.model = model
+        self.data = model.createData()
+        self.source = source
+        frame_names = [f.name for f in model.frames]
+        if not model.existFrame(hand_frame):
+            raise FrameNotFound(hand_frame, frame_names, where=source)
+        self.hand_frame = hand_frame
+        self._hand_id = model.getFrameId(hand_frame)
+        self.cables = cables
+        self._geometry = None if cables is None else cables.build_geometry(model)
+
+    # --- sizes and limits ------------------------------------------------------------------
+    @property
+    def nq(self) -> int:
+        """Number of configuration variables (= nv for the revolute arms used here)."""
+        return int(self.model.nq)
+
+    @property
+    def nv(self) -> int:
+        """Number of velocity variables."""
+        return int(self.model.nv)
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the actuated joints, in configuration order."""
+        return [str(n) for n in list(self.model.names)[1:]]
+
+    @property
+    def lower_limits(self) -> FloatArray:
+        """Lower joint limits from the URDF [rad]."""
+        return np.array(self.model.lowerPositionLimit, dtype=np.float64)
+
+    @property
+    def upper_limits(self) -> FloatArray:
+        """Upper joint limits from the URDF [rad]."""
+        return np.array(self.model.upperPositionLimit, dtype=np.float64)
+
+    # --- input checking --------------------------------------------------------------------
+    def _q(self, q: ArrayLike) -> FloatArray:
+        return as_vector("q", q, self.nq)
+
+    def _v(self, v: ArrayLike, name: str = "v") -> FloatArray:
+        return as_vector(name, v, self.nv)
+
+    # --- dynamics (Eq. 5) --------------------------------------------------------------------
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
+        """Joint-space inertia matrix M(q) (CRBA, symmetrised) [kg·m²]."""
+        m = pin.crba(self.model, self.data, self._q(q))
+        return np.triu(m) + np.triu(m, 1).T
+
+    def coriolis_matrix(self, q: ArrayLike, v: ArrayLike) -> FloatArray:
+        """Coriolis matrix C(q, v): C v is the Coriolis/centrifugal torque, Ṁ − 2C is skew [N·m·s]."""
+        return np.array(pin.computeCoriolisMatrix(self.model, self.data, self._q(q), self._v(v)))
+
+    def gravity(self, q: ArrayLike) -> FloatArray:
+        """Gravity torque G(q) (gravity −9.81 m/s² along the base z axis) [N·m]."""
+        return np.array(pin.computeGeneralizedGravity(self.model, self.data, self._q(q)))
+
+    def inverse_dynamics(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> FloatArray:
+        """τ = M(q) a + C(q, v) v + G(q) by RNEA [N·m]."""
+        return np.array(
+            pin.rnea(self.model, self.data, self._q(q), self._v(v), self._v(a, "a"))
+        )
+
+    def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> FloatArray:
+        """q̈ = M(q)⁻¹ (τ − C(q, v) v − G(q)) by ABA [rad/s²]."""
+        return np.array(
+            pin.aba(self.model, self.data, self._q(q), self._v(v), self._v(tau, "tau"))
+        )
+
+    # --- task kinematics ---------------------------------------------------------------------
+    def hand_position(self, q: ArrayLike) -> FloatArray:
+        """Position of the hand frame in the world (base) frame [m]."""
+        pin.forwardKinematics(self.model, self.data, self._q(q))
+        return np.array(
+            pin.updateFramePlacement(self.model, self.data, self._hand_id).translation
+        )
+
+    def hand_jacobian(self, q: ArrayLike) -> FloatArray:
+        """Translational Jacobian of the hand frame, world-aligned axes (3×nv) [m/rad]."""
+        j = pin.computeFrameJacobian(
+            self.model, self.data, self._q(q), self._hand_id, pin.LOCAL_WORLD_ALIGNED
+        )
+        return np.array(j[:3, :])
+
+    # --- cables (Eqs. 1-9) ------------------------------------------------------------------
+    def _require_cables(self) -> CableGeometry:
+        if self._geometry is None:
+            raise InvalidArgument(
+                f"{self.source} has no cables: load it with load_robot(urdf, cables=FILE.toml)"
+            )
+        return self._geometry
+
+    @property
+    def ncables(self) -> int:
+        """Number of cables m (0 without a cable set)."""
+        return 0 if self.cables is None else len(self.cables)
+
+    @property
+    def tension_bounds(self) -> tuple[FloatArray, FloatArray]:
+        """(f_min, f_max) per cable [N]."""
+        cables = self._require_cables().cables
+        return cables.f_min, cables.f_max
+
+    def cable_lengths(self, q: ArrayLike) -> FloatArray:
+        """Cable lengths L_i(q) = ‖E_i − P_i(q)‖, Eq. 1 (m,) [m]."""
+        geo = self._require_cables()
+        return geo.kinematics(self.model, self.data, self._q(q))[0]
+
+    def cable_directions(self, q: ArrayLike) -> FloatArray:
+        """Unit vectors t_i from the attachment point to the anchor (m×3), Eq. 1."""
+        geo = self._require_cables()
+        return geo.kinematics(self.model, self.data, self._q(q))[1]
+
+    def structure_matrix(self, q: ArrayLike) -> FloatArray:
+        """Structure matrix A(q) = J_cᵀ (nv×m), Eqs. 6-9: joint torque τ = A(q) F [N·m/N]."""
+        geo = self._require_cables()
+        return geo.kinematics(self.model, self.data, self._q(q))[2]
+
+    def cable_kinematics(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Lengths (m,) [m], directions (m×3) and A(q) (nv×m) from one kinematics pass."""
+        geo = self._require_cables()
+        return geo.kinematics(self.model, self.data, self._q(q))
+
+    def cable_length_rates(self, q: ArrayLike, v: ArrayLike) -> FloatArray:
+        """L̇ = (∂L/∂q) q̇ = −A(q)ᵀ q̇, Eq. 4 (m,) [m/s]."""
+        a = self.structure_matrix(q)
+        return np.asarray(-(a.T @ self._v(v)))
+
+    # --- copies --------------------------------------------------------------------------------
+    def with_mass_scale(self, scale: float) -> CableRobot:
+        """An independent copy whose link masses and rotational inertias are multiplied by ``scale``.
+
+        The centres of mass stay in place, so M(q) and G(q) scale by exactly ``scale`` (the
+        paper's 1.1× mass uncertainty). The original robot is left untouched.
+
+        Raises:
+            InvalidArgument: ``scale`` is not a finite positive number.
+        """
+        s = float(scale)
+        if not np.isfinite(s) or s <= 0.0:
+            raise InvalidArgument(f"mass scale must be a finite number > 0, got {scale!r}")
+        model = self.model.copy()
+        for i in range(len(model.inertias)):
+            old = model.inertias[i]
+            model.inertias[i] = pin.Inertia(s * old.mass, old.lever.copy(), s * old.inertia)
+        twin = copy.copy(self)
+        twin.model = model
+        twin.data = model.createData()
+        twin.source = f"{self.source} (masses x{s:g})"
+        return twin
+
+    def __repr__(self) -> str:
+        nc = 0 if self.cables is None else len(self.cables)
+        return f"CableRobot({self.source!r}, nq={self.nq}, cables={nc}, hand={self.hand_frame!r})"
+
+
+def load_robot(
+    urdf: str | os.PathLike[str] | None = None,
+    cables: str | os.PathLike[str] | CableSet | None = None,
+    hand_frame: str = HAND_FRAME,
+) -> CableRobot:
+    """Load a cable-driven arm.
+
+    Args:
+        urdf: Path of a URDF; None loads the paper's 3-DOF arm (``urdf/upper_limb_3dof.urdf``).
+        cables: Path of a cable set TOML file, or a :class:`CableSet`. None: with the paper's
+            URDF, the paper's 4 cables; with another URDF, no cables.
+        hand_frame: Frame used as the hand (task point).
+
+    Raises:
+        UrdfNotFound, MalformedUrdf: The URDF cannot be read or parsed (the message names it).
+        FrameNotFound: ``hand_frame`` or a cable's frame is not in the URDF.
+        CableSetError: The cable file is invalid (the message names the cable and field).
+    """
+    from cdrr_pin.cables.cable_set import CableSet, load_cable_set
+
+    paper = urdf is None
+    path = resources.paper_urdf() if paper else Path(urdf)  # type: ignore[arg-type]
+    model = load_pinocchio_model(path)
+    cable_set: CableSet | None
+    if cables is None:
+        cable_set = load_cable_set(resources.paper_cables()) if paper else None
+    elif isinstance(cables, CableSet):
+        cable_set = cables
+    else:
+        cable_set = load_cable_set(cables)
+    return CableRobot(model, cable_set, hand_frame=hand_frame, source=str(path))

@@ -1,0 +1,1 @@
+"""Shipped robot descriptions (the top-level urdf/ folder, installed as package data)."""
