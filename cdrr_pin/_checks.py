@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cdrr_pin.errors import NonFiniteError, ShapeError
 
 FloatArray = NDArray[np.float64]
+_F64 = np.dtype(np.float64)
 
 
 def as_vector(name: str, value: ArrayLike, size: int) -> FloatArray:
@@ -22,6 +25,10 @@ def as_vector(name: str, value: ArrayLike, size: int) -> FloatArray:
         ShapeError: The array is not of shape ``(size,)``.
         NonFiniteError: The array contains NaN or inf.
     """
+    if type(value) is np.ndarray and value.dtype is _F64 and value.shape == (size,):
+        # Fast path (the simulation loop): a float64 vector of the right shape, all finite.
+        if all(map(math.isfinite, value.tolist())):
+            return value
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:

@@ -47,6 +47,7 @@ FloatArray = NDArray[np.float64]
 DEFAULT_F_MIN = 1.0  # [N] a cable must stay taut
 DEFAULT_F_MAX = 150.0  # [N] what a rehabilitation motor can give
 MIN_LENGTH = 1e-9  # [m] below this a cable has no direction
+_ONES3 = np.ones(3)
 
 _CABLE_KEYS = {"name", "anchor", "frame", "offset", "f_min", "f_max"}
 _REQUIRED_KEYS = ("name", "anchor", "frame")
@@ -248,48 +249,58 @@ def load_cable_set(path: str | os.PathLike[str]) -> CableSet:
 
 
 class CableGeometry:
-    """Precomputed, model-bound cable data: the vectorised kinematics of all cables at once.
+    r"""Precomputed, model-bound cable data: the vectorised kinematics of all cables at once.
 
-    One call to Pinocchio's ``computeJointJacobians`` gives the placements of all joints and
-    their motion subspaces in the world frame (linear part at the world origin). Every cable is
-    then handled in numpy without a per-cable loop:
+    One call to Pinocchio's ``computeJointJacobians`` gives the placements H_j of all joints and
+    their motion subspaces J (6×nv) in the world frame (linear part at the world origin). Every
+    cable is then handled in numpy without a per-cable loop. The unnormalised unit wrench of
+    cable i about the world origin,
 
-    * P_i = H_j(i) r_i, the attachment points from the parent joints' placements (one matmul),
-    * w̃_i = [E_i − P_i ; P_i × E_i], the unnormalised unit wrench about the world origin
-      (affine in P_i, so one batched matmul with precomputed [−I ; −[E_i]×]),
-    * L_i = ‖E_i − P_i‖, w_i = w̃_i / L_i (the cable's unit pulling wrench),
-    * A = (Jᵀ W) ∘ S, with S the support mask (cable i moves only the joints that carry it).
+    .. math:: \tilde w_i = [E_i - P_i ;\ P_i \times E_i], \qquad P_i = H_{j(i)} r_i,
+
+    is affine in the entries of its parent joint's placement H_j, so the wrenches of all cables
+    are one matrix-vector product ``k + Q h`` with ``h`` the stacked placements of the (few)
+    distinct parent joints and ``Q`` precomputed here. Then L_i = ‖E_i − P_i‖,
+    w_i = w̃_i / L_i (since P × t = P × E / L), and A = (Jᵀ W) ∘ S with S the support mask
+    (cable i moves only the joints that carry its link): column i is J_Piᵀ t_i (Eq. 9).
     """
 
     def __init__(self, cables: CableSet, model: pin.Model) -> None:
         self.cables = cables
+        m = len(cables)
         frame_names = [f.name for f in model.frames]
         parents: list[int] = []
-        local = np.zeros((len(cables), 4))
+        local = np.zeros((m, 4))
         for i, c in enumerate(cables):
             if not model.existFrame(c.frame):
                 raise FrameNotFound(
-                    c.frame, frame_names, where=f"the model (cable {c.name!r}, field 'frame')"
+                    c.frame,
+                    frame_names,
+                    where=f"the model for {cables.source} (cable {c.name!r}, field 'frame')",
                 )
             frame = model.frames[model.getFrameId(c.frame)]
-            parent = int(frame.parentJoint)
-            parents.append(parent)
+            parents.append(int(frame.parentJoint))
             local[i, :3] = frame.placement.act(np.array(c.offset))
             local[i, 3] = 1.0
         self.parent_joints = np.array(parents)
         self.unique_parents = sorted(set(parents))
-        self._group = np.array([self.unique_parents.index(p) for p in parents])
-        self._local = local[:, :, None]  # (m, 4, 1) homogeneous points in the parent joint frames
-        e = cables.anchors
-        self._e = e
-        skew = np.zeros((len(cables), 3, 3))
-        skew[:, 0, 1], skew[:, 0, 2] = -e[:, 2], e[:, 1]
-        skew[:, 1, 0], skew[:, 1, 2] = e[:, 2], -e[:, 0]
-        skew[:, 2, 0], skew[:, 2, 1] = -e[:, 1], e[:, 0]
-        # w̃ = k + K P: first three rows E − P, last three P × E = −[E]× P.
-        self._k = np.concatenate([e, np.zeros_like(e)], axis=1)  # (m, 6)
-        self._kmat = np.concatenate([-np.broadcast_to(np.eye(3), skew.shape), -skew], axis=1)
-        support = np.zeros((model.nv, len(cables)))
+        g = len(self.unique_parents)
+        e = cables.anchors  # (m, 3)
+        # P_i[a] = sum_b H_j[a, b] r_i[b]: the coefficient of h[16 g + 4 a + b] is r_i[b].
+        pmat = np.zeros((3, m, 16 * g))
+        for i, j in enumerate(parents):
+            gi = self.unique_parents.index(j)
+            for a in range(3):
+                pmat[a, i, 16 * gi + 4 * a : 16 * gi + 4 * a + 4] = local[i]
+        # w̃ rows (6, m): E − P, then P × E = (P_y E_z − P_z E_y, P_z E_x − P_x E_z, ...).
+        qmat = np.zeros((6, m, 16 * g))
+        qmat[:3] = -pmat
+        for row, (u, w) in enumerate(((1, 2), (2, 0), (0, 1))):
+            qmat[3 + row] = pmat[u] * e[:, w, None] - pmat[w] * e[:, u, None]
+        self._q = qmat.reshape(6 * m, 16 * g)
+        self._k = np.concatenate([e.T, np.zeros((3, m))]).reshape(6 * m)
+        self._m = m
+        support = np.zeros((model.nv, m))
         for i, j in enumerate(parents):
             for s in model.supports[j]:
                 if s == 0:
@@ -299,54 +310,56 @@ class CableGeometry:
         self.support = support  # (nv, m)
         data = model.createData()
         q0 = pin.neutral(model)
-        lengths = self.lengths(model, data, q0)
-        short = np.flatnonzero(lengths < MIN_LENGTH)
+        pin.computeJointJacobians(model, data, q0)
+        h = np.concatenate([data.oMi[j].homogeneous for j in self.unique_parents], axis=None)
+        d0 = (self._k + self._q @ h).reshape(6, m)[:3]
+        short = np.flatnonzero(np.sqrt((d0 * d0).sum(axis=0)) < MIN_LENGTH)
         if short.size:
             c = cables.cables[int(short[0])]
             raise CableSetError(
                 cables.source,
                 "anchor coincides with the attachment point (zero cable length at the neutral "
                 "configuration); move the anchor or the offset",
-                c.name, "anchor",
+                c.name,
+                "anchor",
             )
 
-    def points(self, model: pin.Model, data: pin.Data) -> FloatArray:
-        """Attachment points P_i in the world (m×3) [m], after a kinematics pass on ``data``."""
-        h = np.stack([data.oMi[j].homogeneous[:3] for j in self.unique_parents])
-        return np.asarray((h[self._group] @ self._local)[:, :, 0])
-
-    def lengths(self, model: pin.Model, data: pin.Data, q: NDArray[np.float64]) -> FloatArray:
-        """Cable lengths L_i(q) [m]."""
-        pin.forwardKinematics(model, data, q)
-        d = self._e - self.points(model, data)
-        return np.asarray(np.sqrt(np.einsum("ij,ij->i", d, d)))
+    def _wrenches(self, model: pin.Model, data: pin.Data, q: FloatArray) -> tuple[Any, Any, Any]:
+        """Joint Jacobians (6×nv), unnormalised wrenches w̃ (6×m) and squared lengths (m,)."""
+        jac = pin.computeJointJacobians(model, data, q)  # (6, nv), also updates data.oMi
+        oMi = data.oMi
+        h = np.concatenate([oMi[j].homogeneous for j in self.unique_parents], axis=None)
+        wt = (self._k + self._q @ h).reshape(6, self._m)
+        d = wt[:3]
+        l2 = _ONES3 @ (d * d)
+        if min(l2.tolist()) < MIN_LENGTH**2:
+            self._check_lengths(np.sqrt(l2), q)
+        return jac, wt, l2
 
     def _check_lengths(self, lengths: FloatArray, q: ArrayLike) -> None:
-        if lengths.min() < MIN_LENGTH:
-            i = int(np.argmin(lengths))
-            raise CableSetError(
-                self.cables.source,
-                f"zero cable length at q = {np.asarray(q).tolist()}: the attachment point "
-                "reaches the anchor, the cable has no direction",
-                self.cables.cables[i].name, "anchor",
-            )
+        i = int(np.argmin(lengths))
+        raise CableSetError(
+            self.cables.source,
+            f"zero cable length at q = {np.asarray(q).tolist()}: the attachment point "
+            "reaches the anchor, the cable has no direction",
+            self.cables.cables[i].name,
+            "anchor",
+        )
 
     def kinematics(
-        self, model: pin.Model, data: pin.Data, q: NDArray[np.float64]
+        self, model: pin.Model, data: pin.Data, q: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Lengths (m,), unit directions t_i (m×3) and structure matrix A (nv×m), one pass."""
-        jac = pin.computeJointJacobians(model, data, q)  # (6, nv), world frame
-        p = self.points(model, data)
-        wt = self._k + (self._kmat @ p[:, :, None])[:, :, 0]  # (m, 6)
-        lengths = np.sqrt(np.einsum("ij,ij->i", wt[:, :3], wt[:, :3]))
-        if lengths.min() < MIN_LENGTH:
-            self._check_lengths(lengths, q)
-        w = wt / lengths[:, None]
-        a = (jac.T @ w.T) * self.support
-        return lengths, w[:, :3], a
+        """Lengths (m,) [m], unit directions t_i (m×3) and A(q) (nv×m), from one pass."""
+        jac, wt, l2 = self._wrenches(model, data, q)
+        lengths = np.sqrt(l2)
+        w = wt / lengths
+        return lengths, w[:3].T, (jac.T @ w) * self.support
 
-    def structure_matrix(
-        self, model: pin.Model, data: pin.Data, q: NDArray[np.float64]
-    ) -> FloatArray:
-        """A(q) = J_cᵀ (nv×m): τ = A F [m, i.e. N·m per N]."""
-        return self.kinematics(model, data, q)[2]
+    def lengths(self, model: pin.Model, data: pin.Data, q: FloatArray) -> FloatArray:
+        """Cable lengths L_i(q) [m]."""
+        return np.sqrt(self._wrenches(model, data, q)[2])
+
+    def structure_matrix(self, model: pin.Model, data: pin.Data, q: FloatArray) -> FloatArray:
+        """A(q) = J_cᵀ (nv×m), Eqs. 6-9: τ = A F [N·m/N]."""
+        jac, wt, l2 = self._wrenches(model, data, q)
+        return np.asarray((jac.T @ (wt / np.sqrt(l2))) * self.support)

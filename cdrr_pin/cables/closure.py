@@ -11,7 +11,9 @@ The *margin* is the largest value of min_i F_i over unit-norm null-space vectors
 For one redundant cable (null space ξ) this is min_i |ξ_i| / ‖ξ‖ when ξ is one-signed. In
 general it is 1/‖y*‖ where y* solves the least-distance problem min ‖y‖ s.t. N y ≥ 1 (N an
 orthonormal null-space basis), solved exactly by non-negative least squares (Lawson-Hanson).
-A margin ≤ 0 means the arm is not wrench-closed there.
+A margin ≤ 0 means the arm is not wrench-closed there. For r = 1 the negative value is
+min_i ξ_i/‖ξ‖ (ξ signed so that its sum is ≥ 0); for r ≥ 2 a non-closed set reports 0 (the
+least-distance problem has no solution and the value below zero is not computed).
 """
 
 from __future__ import annotations

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-from importlib import resources
+from importlib import metadata, resources
 from pathlib import Path
+
+from cdrr_pin.errors import UrdfNotFound
 
 PAPER_URDF_NAME = "upper_limb_3dof.urdf"
 PAPER_CABLES_NAME = "upper_limb_3dof.cables.toml"
@@ -22,3 +24,28 @@ def paper_urdf() -> Path:
 def paper_cables() -> Path:
     """Path of the paper's 4-cable set (TOML)."""
     return shipped_file(PAPER_CABLES_NAME)
+
+
+def example_robot_data_file(relative: str) -> Path:
+    """Path of a file shipped by the ``example-robot-data`` wheel.
+
+    The wheel installs its robots as data under its prefix (``share/example-robot-data/robots``)
+    with no Python loader, so the file is found through the installed distribution's records.
+
+    Args:
+        relative: Path below ``robots/``, e.g. ``"ur_description/urdf/ur5_robot.urdf"``.
+
+    Raises:
+        UrdfNotFound: example-robot-data is not installed or does not ship that file.
+    """
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        raise UrdfNotFound(relative, "example-robot-data is not installed "
+                           "(pip install example-robot-data)") from None
+    suffix = "share/example-robot-data/robots/" + relative.lstrip("/")
+    for f in dist.files or ():
+        if str(f).replace("\\", "/").endswith(suffix):
+            return Path(str(dist.locate_file(f)))
+    raise UrdfNotFound(relative, "not shipped by the installed example-robot-data "
+                       f"{dist.version}")

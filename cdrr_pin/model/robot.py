@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -188,7 +189,7 @@ class CableRobot:
     def structure_matrix(self, q: ArrayLike) -> FloatArray:
         """Structure matrix A(q) = J_cᵀ (nv×m), Eqs. 6-9: joint torque τ = A(q) F [N·m/N]."""
         geo = self._require_cables()
-        return geo.kinematics(self.model, self.data, self._q(q))[2]
+        return geo.structure_matrix(self.model, self.data, self._q(q))
 
     def cable_kinematics(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Lengths (m,) [m], directions (m×3) and A(q) (nv×m) from one kinematics pass."""
@@ -228,10 +229,31 @@ class CableRobot:
         return f"CableRobot({self.source!r}, nq={self.nq}, cables={nc}, hand={self.hand_frame!r})"
 
 
+def reduce_model(model: pin.Model, joints: Sequence[str], source: str = "the model",
+                 reference: ArrayLike | None = None) -> pin.Model:
+    """Keep only ``joints`` of ``model``; lock every other joint at ``reference`` (default neutral).
+
+    Raises:
+        InvalidArgument: A joint name is not in the model (the message lists the joints).
+    """
+    names = list(model.names)
+    missing = [j for j in joints if j not in names]
+    if missing:
+        raise InvalidArgument(
+            f"joint(s) {missing} not found in {source}; joints that exist: {names[1:]}"
+        )
+    keep = set(joints)
+    lock = [model.getJointId(n) for n in names[1:] if n not in keep]
+    q_ref = pin.neutral(model) if reference is None else as_vector("reference", reference,
+                                                                    model.nq)
+    return pin.buildReducedModel(model, lock, q_ref)
+
+
 def load_robot(
     urdf: str | os.PathLike[str] | None = None,
     cables: str | os.PathLike[str] | CableSet | None = None,
     hand_frame: str = HAND_FRAME,
+    joints: Sequence[str] | None = None,
 ) -> CableRobot:
     """Load a cable-driven arm.
 
@@ -240,6 +262,8 @@ def load_robot(
         cables: Path of a cable set TOML file, or a :class:`CableSet`. None: with the paper's
             URDF, the paper's 4 cables; with another URDF, no cables.
         hand_frame: Frame used as the hand (task point).
+        joints: Keep only these joints (the others are locked at the neutral configuration
+            with ``pinocchio.buildReducedModel``), e.g. one arm of a humanoid.
 
     Raises:
         UrdfNotFound, MalformedUrdf: The URDF cannot be read or parsed (the message names it).
@@ -251,6 +275,8 @@ def load_robot(
     paper = urdf is None
     path = resources.paper_urdf() if paper else Path(urdf)  # type: ignore[arg-type]
     model = load_pinocchio_model(path)
+    if joints is not None:
+        model = reduce_model(model, joints, source=str(path))
     cable_set: CableSet | None
     if cables is None:
         cable_set = load_cable_set(resources.paper_cables()) if paper else None

@@ -1,0 +1,91 @@
+"""Bad input gets the project's errors with messages that name what is wrong."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import cdrr_pin
+from cdrr_pin import errors
+from cdrr_pin.model import resources
+
+
+def test_missing_urdf_names_the_path(tmp_path):
+    path = tmp_path / "nope.urdf"
+    with pytest.raises(errors.UrdfNotFound, match=r"nope\.urdf.*not found"):
+        cdrr_pin.load_robot(path)
+
+
+def test_directory_is_not_a_urdf(tmp_path):
+    with pytest.raises(errors.UrdfNotFound, match=str(tmp_path)):
+        cdrr_pin.load_robot(tmp_path)
+
+
+def test_unreadable_bytes(tmp_path):
+    path = tmp_path / "binary.urdf"
+    path.write_bytes(b"\xff\xfe\x00\x01")
+    with pytest.raises(errors.UrdfNotFound, match=r"binary\.urdf.*cannot be read"):
+        cdrr_pin.load_robot(path)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "this is not xml",
+        "<robot name='x'><link name='a'></robot>",
+        "<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent link='a'/>"
+        "<child link='missing'/></joint></robot>",
+    ],
+)
+def test_malformed_urdf_says_so(tmp_path, text):
+    path = tmp_path / "bad.urdf"
+    path.write_text(text)
+    with pytest.raises(errors.MalformedUrdf, match=r"bad\.urdf.*(malformed|not a URDF)"):
+        cdrr_pin.load_robot(path)
+
+
+def test_missing_hand_frame_lists_frames():
+    with pytest.raises(errors.FrameNotFound, match=r"'palm'.*frames that exist:.*'hand'.*'phi1'"):
+        cdrr_pin.load_robot(hand_frame="palm")
+
+
+def test_all_errors_derive_from_the_base():
+    assert issubclass(errors.UrdfNotFound, errors.CdrrError)
+    assert issubclass(errors.FrameNotFound, errors.CdrrError)
+    assert issubclass(errors.ShapeError, ValueError)
+
+
+@pytest.mark.parametrize(
+    ("method", "args", "pattern"),
+    [
+        ("mass_matrix", ([0.1, 0.2],), r"'q' must have shape \(3,\), got \(2,\)"),
+        ("gravity", ([[0.1, 0.2, 0.3]],), r"'q' must have shape \(3,\)"),
+        ("hand_position", ([0.1, np.nan, 0.3],), r"'q' contains NaN or inf at index 1"),
+        ("coriolis_matrix", ([0.1, 0.2, 0.3], [0, 0, np.inf]), r"'v' contains NaN or inf"),
+        ("forward_dynamics", ([0.1, 0.2, 0.3], [0, 0, 0], [1.0]), r"'tau' must have shape"),
+        ("inverse_dynamics", ([0.1, 0.2, 0.3], [0, 0, 0], "abc"), r"'a' must have shape"),
+        ("structure_matrix", ([0.1, 0.2, 0.3, 0.4],), r"'q' must have shape \(3,\)"),
+    ],
+)
+def test_bad_state_arguments(paper_robot, method, args, pattern):
+    with pytest.raises(errors.InvalidArgument, match=pattern):
+        getattr(paper_robot, method)(*args)
+
+
+def test_bad_mass_scale(paper_robot):
+    with pytest.raises(errors.InvalidArgument, match="mass scale"):
+        paper_robot.with_mass_scale(-1.0)
+    with pytest.raises(errors.InvalidArgument, match="mass scale"):
+        paper_robot.with_mass_scale(float("nan"))
+
+
+def test_reduce_to_unknown_joint_lists_joints():
+    with pytest.raises(errors.InvalidArgument, match=r"'elbow'.*joints that exist.*'phi1'"):
+        cdrr_pin.load_robot(resources.paper_urdf(), joints=["phi1", "elbow"])
+
+
+def test_robot_without_cables_says_how_to_add_them():
+    robot = cdrr_pin.load_robot(resources.paper_urdf(), cables=None)
+    assert robot.ncables == 0
+    with pytest.raises(errors.InvalidArgument, match=r"has no cables.*cables=FILE\.toml"):
+        robot.structure_matrix(np.zeros(3))
