@@ -1,0 +1,84 @@
+"""Validation of controller parameters (constructors only, never the hot path)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cdrr_pin.errors import ControlError
+
+FloatArray = NDArray[np.float64]
+
+
+def positive_array(
+    name: str, value: object, n: int | None, *, units: str, allow_zero: bool = False
+) -> FloatArray:
+    """``value`` as a float64 array of finite numbers > 0 (≥ 0 if ``allow_zero``).
+
+    Args:
+        name: Parameter name used in the message, e.g. ``"kp"``.
+        value: A scalar or a 1-D sequence (one value per joint).
+        n: Number of joints: scalars are broadcast to ``(n,)`` and arrays must have length ``n``.
+            None: scalars stay 0-d (they broadcast over any number of joints).
+        units: Units for the message, e.g. ``"N·m/rad"``.
+        allow_zero: Accept zeros.
+
+    Raises:
+        ControlError: Not numeric, not a scalar or 1-D array, wrong length, NaN/inf, or ≤ 0.
+    """
+    what = "≥ 0" if allow_zero else "> 0"
+    expect = f"a finite number {what} [{units}]" + (
+        f" or a length-{n} array of them" if n is not None else " or a 1-D array of them"
+    )
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ControlError(f"{name} must be {expect}, got {value!r}") from None
+    if arr.ndim > 1 or (arr.ndim == 1 and (arr.size == 0 or (n is not None and arr.size != n))):
+        raise ControlError(f"{name} must be {expect}, got shape {arr.shape}: {value!r}")
+    if not np.isfinite(arr).all():
+        raise ControlError(f"{name} must be {expect}, got non-finite {value!r}")
+    bad = arr < 0.0 if allow_zero else arr <= 0.0
+    if bad.any():
+        raise ControlError(f"{name} must be {expect}, got {value!r}")
+    if n is not None and arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    arr.setflags(write=False)
+    return arr
+
+
+def positive_float(name: str, value: object, *, units: str) -> float:
+    """``value`` as a finite float > 0, or a ControlError naming ``name`` and the value."""
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ControlError(f"{name} must be a finite number > 0 [{units}], got {value!r}") from None
+    if not np.isfinite(x) or x <= 0.0:
+        raise ControlError(f"{name} must be a finite number > 0 [{units}], got {value!r}")
+    return x
+
+
+def common_size(**arrays: FloatArray) -> int | None:
+    """The common length of the 1-D arrays among ``arrays`` (None if all are 0-d).
+
+    Raises:
+        ControlError: Two 1-D arrays have different lengths (the message names both).
+    """
+    size: int | None = None
+    first = ""
+    for name, arr in arrays.items():
+        if arr.ndim == 1:
+            if size is None:
+                size, first = arr.size, name
+            elif arr.size != size:
+                raise ControlError(
+                    f"{name} has {arr.size} entries but {first} has {size}: per-joint "
+                    "parameters must have one entry per joint"
+                )
+    return size
+
+
+def to_json(arr: FloatArray) -> float | list[float]:
+    """A float (0-d) or a list of floats, for :meth:`Controller.params`."""
+    out: float | list[float] = arr.tolist()
+    return out

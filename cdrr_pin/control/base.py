@@ -1,0 +1,65 @@
+"""`Controller`: the one interface the fixed-step loop calls (state in, joint torque out)."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+class Controller(ABC):
+    """A joint-space tracking controller.
+
+    The loop calls :meth:`torque` once per time step with the measured state and the reference.
+    Any internal state (e.g. the boundary layer of the independent-joint compensation) lives in
+    the controller; :meth:`reset` restores it to its initial value, so one controller object can
+    be reused for several runs with bit-identical results.
+
+    Errors are e = q − q_d and ė = q̇ − q̇_d (Eq. 28). Gains are diagonal (a scalar or one
+    value per joint).
+    """
+
+    #: Short identifier used in records and by :func:`~cdrr_pin.control.make_controller`.
+    name: str
+
+    @abstractmethod
+    def reset(self) -> None:
+        """Restore the initial internal state (boundary layer β(0), any memory)."""
+
+    @abstractmethod
+    def torque(
+        self,
+        t: float,
+        q: FloatArray,
+        v: FloatArray,
+        q_d: FloatArray,
+        v_d: FloatArray,
+        a_d: FloatArray,
+    ) -> FloatArray:
+        """Joint torque command.
+
+        The hot path of the simulation: the arguments are *not* validated here (the loop has
+        already checked them).
+
+        Args:
+            t: Time [s].
+            q: Measured joint angles (n,) [rad].
+            v: Measured joint rates (n,) [rad/s].
+            q_d: Desired joint angles (n,) [rad].
+            v_d: Desired joint rates (n,) [rad/s].
+            a_d: Desired joint accelerations (n,) [rad/s²].
+
+        Returns:
+            Joint torque (n,) [N·m], a new array (not a view of any internal buffer).
+        """
+
+    @abstractmethod
+    def params(self) -> dict[str, object]:
+        """The controller's parameters, JSON-serialisable, for records (includes ``name``)."""
+
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{k}={v!r}" for k, v in self.params().items() if k != "name")
+        return f"{type(self).__name__}({inner})"

@@ -1,0 +1,85 @@
+"""`LyapunovController`: the paper's Lyapunov-based tracking control, Eqs. 27-30."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from cdrr_pin.control._params import positive_array, positive_float, to_json
+from cdrr_pin.control.base import Controller
+
+if TYPE_CHECKING:
+    from cdrr_pin.model.robot import CableRobot
+
+FloatArray = NDArray[np.float64]
+
+
+class LyapunovController(Controller):
+    """Lyapunov-based control with the controller's own (nominal) model, Eqs. 27-30.
+
+    .. math::
+        T = M(q)\\,\\ddot q_s + C(q, \\dot q)\\,\\dot q_s + G(q) - K_D \\dot e - K_P e,
+        \\qquad \\dot q_s = \\dot q_d - \\varepsilon e,
+        \\qquad \\ddot q_s = \\ddot q_d - \\varepsilon \\dot e
+
+    (Eq. 27 with Eq. 29; expanded, it is Eq. 30). It is evaluated as
+    ``rnea(q, q̇, q̈_s) − C(q, q̇)(ė + εe) − K_D ė − K_P e``: RNEA gives M q̈_s + C q̇ + G and
+    q̇_s − q̇ = −(ė + εe), so two Pinocchio calls per step. With the exact model the closed
+    loop is M(ë + εė) + C(ė + εe) + K_D ė + K_P e = 0 (Eq. 32) and Ḣ = −ε eᵀK_P e − ėᵀK_D ė
+    (Eq. 36).
+
+    Args:
+        robot: The controller's model (not the plant: model uncertainty is a property of the
+            scenario). Only ``robot.model`` is used; the controller owns its Pinocchio data.
+        kp: K_P, a scalar or one value per joint [N·m/rad]; the paper uses 90.
+        kd: K_D, a scalar or one value per joint [N·m·s/rad]; the paper uses 90.
+        epsilon: ε of Eq. 29 [1/s] (not given in the paper; see
+            :data:`cdrr_pin.control.defaults.EPSILON`).
+
+    Raises:
+        ControlError: A gain or ε is not finite and positive, or has the wrong length.
+    """
+
+    name = "lyapunov"
+
+    def __init__(self, robot: CableRobot, kp: ArrayLike, kd: ArrayLike, epsilon: float) -> None:
+        n = int(robot.model.nv)
+        self.kp = positive_array("kp", kp, n, units="N·m/rad")
+        self.kd = positive_array("kd", kd, n, units="N·m·s/rad")
+        self.epsilon = positive_float("epsilon", epsilon, units="1/s")
+        self._model = robot.model
+        self._data = robot.model.createData()
+
+    def reset(self) -> None:
+        """Nothing to reset: the Lyapunov law has no internal state."""
+
+    def torque(
+        self,
+        t: float,
+        q: FloatArray,
+        v: FloatArray,
+        q_d: FloatArray,
+        v_d: FloatArray,
+        a_d: FloatArray,
+    ) -> FloatArray:
+        """T of Eq. 27 [N·m] (see the class docstring; inputs not validated)."""
+        eps = self.epsilon
+        e = q - q_d
+        ed = v - v_d
+        tau: FloatArray = pin.rnea(self._model, self._data, q, v, a_d - eps * ed)
+        tau -= pin.computeCoriolisMatrix(self._model, self._data, q, v) @ (ed + eps * e)
+        tau -= self.kd * ed
+        tau -= self.kp * e
+        return tau
+
+    def params(self) -> dict[str, object]:
+        """``name``, ``kp`` [N·m/rad], ``kd`` [N·m·s/rad], ``epsilon`` [1/s]."""
+        return {
+            "name": self.name,
+            "kp": to_json(self.kp),
+            "kd": to_json(self.kd),
+            "epsilon": self.epsilon,
+        }

@@ -1,0 +1,67 @@
+"""`PDGravity`: PD control plus gravity compensation, the simplest model-based baseline."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from cdrr_pin.control._params import positive_array, to_json
+from cdrr_pin.control.base import Controller
+
+if TYPE_CHECKING:
+    from cdrr_pin.model.robot import CableRobot
+
+FloatArray = NDArray[np.float64]
+
+
+class PDGravity(Controller):
+    """PD + gravity compensation with the controller's model.
+
+    .. math:: \\tau = -K_P e - K_D \\dot e + G(q)
+
+    One Pinocchio call (generalized gravity). For a constant reference the equilibrium e = 0 is
+    globally asymptotically stable with an exact G; along a moving reference it leaves an error
+    of order (M q̈_d + C q̇_d)/K_P.
+
+    Args:
+        robot: The controller's model (only ``robot.model`` is used; own Pinocchio data).
+        kp: K_P, a scalar or one value per joint [N·m/rad].
+        kd: K_D, a scalar or one value per joint [N·m·s/rad].
+
+    Raises:
+        ControlError: A gain is not finite and positive, or has the wrong length.
+    """
+
+    name = "pd_gravity"
+
+    def __init__(self, robot: CableRobot, kp: ArrayLike, kd: ArrayLike) -> None:
+        n = int(robot.model.nv)
+        self.kp = positive_array("kp", kp, n, units="N·m/rad")
+        self.kd = positive_array("kd", kd, n, units="N·m·s/rad")
+        self._model = robot.model
+        self._data = robot.model.createData()
+
+    def reset(self) -> None:
+        """Nothing to reset: PD + gravity has no internal state."""
+
+    def torque(
+        self,
+        t: float,
+        q: FloatArray,
+        v: FloatArray,
+        q_d: FloatArray,
+        v_d: FloatArray,
+        a_d: FloatArray,
+    ) -> FloatArray:
+        """τ = −K_P e − K_D ė + G(q) [N·m] (inputs not validated)."""
+        tau: FloatArray = pin.computeGeneralizedGravity(self._model, self._data, q)
+        tau -= self.kp * (q - q_d)
+        tau -= self.kd * (v - v_d)
+        return tau
+
+    def params(self) -> dict[str, object]:
+        """``name``, ``kp`` [N·m/rad], ``kd`` [N·m·s/rad]."""
+        return {"name": self.name, "kp": to_json(self.kp), "kd": to_json(self.kd)}
