@@ -159,7 +159,9 @@ class IndependentJointCompensation:
         """
         beta = self._advance(t)
         rho = self.bound(v, a_d)
-        x = (e + self.phi * e_dot) * rho
+        x = self.phi * e_dot
+        x += e
+        x *= rho
         x /= beta
         out: FloatArray = np.minimum(np.maximum(x, -1.0), 1.0)
         out *= -rho

@@ -57,6 +57,8 @@ class ComputedTorqueLike(Controller):
                     f"parameters have {compensation.size}: use one entry per joint"
                 )
         self.compensation = compensation
+        self._neg_kp = -self.kp
+        self._neg_kd = -self.kd
 
     @property
     def name(self) -> str:  # type: ignore[override]
@@ -82,9 +84,8 @@ class ComputedTorqueLike(Controller):
         """u = −K_D ė − K_P e + Δμ, Eq. 42 [N·m] (inputs not validated)."""
         e = q - q_d
         ed = v - v_d
-        u: FloatArray = self.kp * e
-        u += self.kd * ed
-        np.negative(u, out=u)
+        u: FloatArray = self._neg_kp * e
+        u += self._neg_kd * ed
         if self.compensation is not None:
             u += self.compensation.delta_mu(t, e, ed, v, a_d)
         return u

@@ -50,6 +50,7 @@ class LyapunovController(Controller):
         self.kp = positive_array("kp", kp, n, units="N·m/rad")
         self.kd = positive_array("kd", kd, n, units="N·m·s/rad")
         self.epsilon = positive_float("epsilon", epsilon, units="1/s")
+        self._eps = np.full(n, self.epsilon)  # array × array is faster than float × array
         self._model = robot.model
         self._data = robot.model.createData()
 
@@ -66,11 +67,11 @@ class LyapunovController(Controller):
         a_d: FloatArray,
     ) -> FloatArray:
         """T of Eq. 27 [N·m] (see the class docstring; inputs not validated)."""
-        eps = self.epsilon
+        eps = self._eps
         e = q - q_d
         ed = v - v_d
         tau: FloatArray = pin.rnea(self._model, self._data, q, v, a_d - eps * ed)
-        tau -= pin.computeCoriolisMatrix(self._model, self._data, q, v) @ (ed + eps * e)
+        tau -= pin.computeCoriolisMatrix(self._model, self._data, q, v).dot(ed + eps * e)
         tau -= self.kd * ed
         tau -= self.kp * e
         return tau
