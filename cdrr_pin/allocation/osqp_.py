@@ -1,0 +1,239 @@
+"""OSQP allocator: one persistent OSQP problem, updated in place, verified, with exact fallback.
+
+The QP (see :mod:`cdrr_pin.allocation.base`) is written for OSQP as
+
+.. math::
+
+    \\min_F \\tfrac12 F^T H F - (H c)^T F
+    \\quad \\text{s.t.} \\quad
+    \\begin{bmatrix} \\tau \\\\ lo \\end{bmatrix} \\le
+    \\begin{bmatrix} A \\\\ I \\end{bmatrix} F \\le
+    \\begin{bmatrix} \\tau \\\\ hi \\end{bmatrix}
+
+The constraint matrix has a dense pattern for A, so its CSC values are, column by column,
+(A[:, j], 1): one buffer ``X`` of shape (m, n+1) holds Aᵀ and a column of ones, and
+``X.ravel()`` is the value array OSQP's ``update(Ax=...)`` expects, whatever entries of A are 0.
+The problem is set up on the first call (and when the size changes) and then only updated, with
+OSQP's warm start from the previous solution.
+
+OSQP is a first-order method: on ill-conditioned problems it can stop at an answer that is not
+exact to 1e-6 N even with polishing. Every answer is therefore checked by
+:func:`~cdrr_pin.allocation.exact.certify`: OSQP's multipliers ν of A F = τ give the tensions
+F(ν) = clip(c − H⁻¹Aᵀν, lo, hi), exactly optimal for the torque they produce, and that torque
+must be τ to 1e-12·(1 + ‖τ‖). When the check fails or OSQP reports
+failure, an exact method takes over: the interval method for one redundant cable, the dual
+active-set Newton method otherwise (warm-started with OSQP's multipliers), and the status says
+``"fallback"``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from cdrr_pin.allocation.base import (
+    FEASIBILITY_TOL,
+    CERTIFY_TOL,
+    Allocation,
+    Allocator,
+    FloatArray,
+    Status,
+    make_allocation,
+)
+from cdrr_pin.allocation.exact import certify, exact_solve
+from cdrr_pin.allocation.interval import (
+    interval_tensions,
+    lambda_interval,
+    null_and_particular_any,
+)
+from cdrr_pin.errors import InvalidArgument
+
+DEFAULT_SETTINGS: dict[str, Any] = {
+    "eps_abs": 1e-6,
+    "eps_rel": 1e-6,
+    "eps_prim_inf": 1e-8,
+    "eps_dual_inf": 1e-8,
+    "polishing": True,
+    "polish_refine_iter": 3,
+    "max_iter": 4000,
+    "check_termination": 5,
+    "warm_starting": True,
+    "verbose": False,
+}
+"""OSQP settings: ADMM to 1e-6, then polishing (active-set guess + refinement) for exactness."""
+
+
+class OsqpAllocator(Allocator):
+    """Minimum-norm (or weighted, reference-tracking) tensions within bounds, by OSQP.
+
+    Works for any redundancy. One OSQP problem is built on the first call and updated in place
+    at each call (matrix values, bounds, linear term), warm-started; every answer is certified
+    and, if it fails, replaced by an exact method (status ``"fallback"``). An infeasible τ gives
+    the bounded tensions with the least wrench error (status ``"infeasible"``).
+
+    Args:
+        f_min: Lower bounds [N], scalar or per cable.
+        f_max: Upper bounds [N], scalar or per cable.
+        settings: OSQP settings that override :data:`DEFAULT_SETTINGS`.
+        fallback: Use the exact fallback (default). With False, an answer that fails the
+            check is returned with status ``"inaccurate"`` (for benchmarks of OSQP alone).
+        **options: ``weights``, ``reference``, ``max_rate``, ``dt``, ``strict`` as in
+            :class:`~cdrr_pin.allocation.base.Allocator`.
+    """
+
+    name = "osqp"
+
+    def __init__(
+        self,
+        f_min: ArrayLike,
+        f_max: ArrayLike,
+        *,
+        settings: dict[str, Any] | None = None,
+        fallback: bool = True,
+        weights: ArrayLike | None = None,
+        reference: str | ArrayLike | None = None,
+        max_rate: float | None = None,
+        dt: float | None = None,
+        strict: bool = False,
+    ) -> None:
+        super().__init__(
+            f_min,
+            f_max,
+            weights=weights,
+            reference=reference,
+            max_rate=max_rate,
+            dt=dt,
+            strict=strict,
+        )
+        import osqp  # imported here: the other allocators do not need it
+
+        self._osqp_module = osqp
+        self.settings = dict(DEFAULT_SETTINGS)
+        if settings:
+            self.settings.update(settings)
+        self.fallback = fallback
+        self._solver: Any = None
+        self._n = -1
+        self._fast = False
+        self._fp_solved = 0
+
+    def reset(self) -> None:
+        """Forget the previous tensions and OSQP's warm start."""
+        super().reset()
+        if self._solver is not None:
+            self._solver.warm_start(x=np.zeros(self._m), y=np.zeros(self._n + self._m))
+
+    def _setup(self, A: FloatArray, tau: FloatArray) -> None:
+        import scipy.sparse as sp
+
+        n, m = A.shape
+        self._n = n
+        X = np.empty((m, n + 1))
+        X[:, :n] = A.T
+        X[:, n] = 1.0
+        indices = np.concatenate([np.r_[0:n, n + j] for j in range(m)]).astype(np.int64)
+        indptr = np.arange(0, (n + 1) * m + 1, n + 1, dtype=np.int64)
+        C = sp.csc_matrix((X.ravel().copy(), indices, indptr), shape=(n + m, m))
+        P = sp.diags(self._h).tocsc()
+        self._q = -self._h * self._c
+        self._l = np.concatenate([tau, self._lo])
+        self._u = np.concatenate([tau, self._hi])
+        solver = self._osqp_module.OSQP()
+        try:
+            solver.setup(P, self._q.copy(), C, self._l.copy(), self._u.copy(), **self.settings)
+        except ValueError as exc:
+            raise InvalidArgument(f"OSQP rejected the settings {self.settings}: {exc}") from None
+        self._solver = solver
+        self._X = X
+        # OSQP's compiled solver object gives the same calls without the Python wrapper's
+        # per-call bookkeeping; use it when this osqp version has it.
+        raw: Any = getattr(solver, "_solver", None)
+        self._raw = raw
+        self._fast = all(
+            hasattr(raw, name) for name in ("update_data_mat", "update_data_vec", "solve")
+        )
+        self._ref_dynamic = self._reference_mode == "previous"
+        infty = float(solver.constant("OSQP_INFTY"))
+        self._infty = infty
+
+    def _on_configure(self, m: int) -> None:
+        self._solver = None
+
+    def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
+        n, m = A.shape
+        if self._solver is None or n != self._n:
+            self._setup(A, tau)
+        lo, hi = self._box()
+        c = self._target()
+        X = self._X
+        X[:, :n] = A.T
+        l, u = self._l, self._u
+        l[:n] = tau
+        u[:n] = tau
+        l[n:] = np.maximum(lo, -self._infty)
+        u[n:] = np.minimum(hi, self._infty)
+        q = -self._h * c if self._ref_dynamic else None
+        if self._fast:
+            raw = self._raw
+            raw.update_data_mat(P_x=None, P_i=None, A_x=X.ravel(), A_i=None)
+            raw.update_data_vec(q=q, l=l, u=u)
+            raw.solve()
+            info = raw.info
+            status_ok = info.status_val in (1, 2)  # OSQP_SOLVED, OSQP_SOLVED_INACCURATE
+            iters = int(info.iter)
+            sol = raw.solution
+            x, y = sol.x, sol.y
+        else:
+            if q is not None:
+                self._solver.update(q=q)
+            self._solver.update(Ax=X.ravel().copy(), l=l, u=u)
+            res = self._solver.solve(raise_error=False)
+            status_ok = res.info.status_val in (1, 2)
+            iters = int(res.info.iter)
+            x, y = res.x, res.y
+        tau_norm = math.sqrt(float(tau @ tau))
+        tol_res = FEASIBILITY_TOL * (1.0 + tau_norm)
+        if status_ok:
+            Fc = certify(A, tau, self._h, c, lo, hi, y[:n], CERTIFY_TOL * (1.0 + tau_norm))
+            if Fc is not None:
+                margin = self._interval_margin(A, tau, lo, hi) if m == n + 1 else None
+                return make_allocation(
+                    A, tau, Fc, lo, hi, Status.OPTIMAL, "osqp", t0, iters, margin
+                )
+            if not self.fallback:
+                F = np.clip(x, lo, hi)
+                return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, "osqp", t0, iters)
+        elif not self.fallback:
+            F = np.clip(np.nan_to_num(x), lo, hi)
+            return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, "osqp", t0, iters)
+        margin = None
+        if m == n + 1:  # one redundant cable: the closed-form interval method (Eqs. 10-15)
+            sol = null_and_particular_any(A, tau)
+            if sol is not None:
+                Fl, margin = interval_tensions(
+                    sol[0], sol[1], lo.tolist(), hi.tolist(), self._h.tolist(), c.tolist()
+                )
+                if Fl is not None:
+                    F = np.array(Fl)
+                    return make_allocation(
+                        A, tau, F, lo, hi, Status.FALLBACK, "interval", t0, iters, margin
+                    )
+        nu0 = y[:n] if status_ok and np.isfinite(y).all() else None
+        F, feasible, method, it = exact_solve(A, tau, self._h, c, lo, hi, nu0, tol_res)
+        status = Status.FALLBACK if feasible else Status.INFEASIBLE
+        # warm start the next call from the exact answer, not from OSQP's failed one
+        if self._fast:
+            self._raw.warm_start(F, np.zeros(n + m))
+        return make_allocation(A, tau, F, lo, hi, status, method, t0, iters + it, margin)
+
+    @staticmethod
+    def _interval_margin(A: FloatArray, tau: FloatArray, lo: FloatArray, hi: FloatArray) -> float:
+        """Width of the feasible λ interval (Eq. 15) for one redundant cable [N]."""
+        sol = null_and_particular_any(A, tau)
+        if sol is None:
+            return -math.inf
+        lam_lo, lam_hi = lambda_interval(sol[1], sol[0], lo.tolist(), hi.tolist())
+        return lam_hi - lam_lo

@@ -1,0 +1,114 @@
+"""Baseline: the same QP through any backend that qpsolvers has installed, rebuilt every call.
+
+This is how the problem is usually written today (``qpsolvers.solve_qp(P, q, A=A, b=tau,
+lb=f_min, ub=f_max, solver=...)``). The answer is certified like OSQP's
+(:func:`~cdrr_pin.allocation.exact.certify`, with the equality multipliers qpsolvers returns)
+but not replaced: an answer that fails the check has status ``"inaccurate"``. Only when the
+backend finds no solution at all does the exact least-wrench-error method give the tensions, so
+the result is never NaN.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from cdrr_pin.allocation.base import (
+    FEASIBILITY_TOL,
+    CERTIFY_TOL,
+    Allocation,
+    Allocator,
+    FloatArray,
+    Status,
+    make_allocation,
+)
+from cdrr_pin.allocation.exact import certify, exact_solve
+from cdrr_pin.errors import SolverNotFound
+
+INSTALL_HINT = "https://qpsolvers.github.io/qpsolvers/installation.html"
+
+
+def installed_backends() -> list[str]:
+    """QP backends that qpsolvers can use in this environment."""
+    import qpsolvers
+
+    return sorted(qpsolvers.available_solvers)
+
+
+class QpsolversAllocator(Allocator):
+    """Tensions from ``qpsolvers.solve_problem`` with a chosen backend (a baseline).
+
+    Args:
+        f_min: Lower bounds [N], scalar or per cable.
+        f_max: Upper bounds [N], scalar or per cable.
+        solver: qpsolvers backend name, e.g. ``"osqp"``, ``"clarabel"``, ``"proxqp"``.
+        solver_options: Keyword arguments passed to the backend (e.g. tolerances).
+        **options: ``weights``, ``reference``, ``max_rate``, ``dt``, ``strict`` as in
+            :class:`~cdrr_pin.allocation.base.Allocator`.
+
+    Raises:
+        SolverNotFound: The backend is not installed; the message lists the installed ones.
+    """
+
+    name = "qpsolvers"
+
+    def __init__(
+        self,
+        f_min: ArrayLike,
+        f_max: ArrayLike,
+        *,
+        solver: str = "osqp",
+        solver_options: dict[str, Any] | None = None,
+        weights: ArrayLike | None = None,
+        reference: str | ArrayLike | None = None,
+        max_rate: float | None = None,
+        dt: float | None = None,
+        strict: bool = False,
+    ) -> None:
+        super().__init__(
+            f_min,
+            f_max,
+            weights=weights,
+            reference=reference,
+            max_rate=max_rate,
+            dt=dt,
+            strict=strict,
+        )
+        available = installed_backends()
+        if solver not in available:
+            raise SolverNotFound(
+                f"qpsolvers backend {solver!r} is not installed; installed backends: "
+                f"{', '.join(available) or 'none'}. Install the backend's Python package "
+                f"(see {INSTALL_HINT}) or pick one of those."
+            )
+        self.solver = solver
+        self.solver_options = dict(solver_options or {})
+        self.name = f"qpsolvers:{solver}"
+
+    def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
+        import qpsolvers
+
+        n = A.shape[0]
+        lo, hi = self._box()
+        c = self._target()
+        problem = qpsolvers.Problem(
+            P=np.diag(self._h), q=-self._h * c, A=A, b=tau, lb=lo, ub=np.minimum(hi, 1e20)
+        )
+        sol = qpsolvers.solve_problem(problem, solver=self.solver, **self.solver_options)
+        tol_res = FEASIBILITY_TOL * (1.0 + math.sqrt(float(tau @ tau)))
+        x = sol.x
+        if sol.found and x is not None and np.isfinite(x).all():
+            y = sol.y if sol.y is not None else np.full(n, np.nan)
+            Fc = certify(
+                A, tau, self._h, c, lo, hi, y, CERTIFY_TOL * (1.0 + float(tau @ tau) ** 0.5)
+            )
+            if Fc is not None:
+                return make_allocation(A, tau, Fc, lo, hi, Status.OPTIMAL, self.name, t0)
+            F = np.clip(x, lo, hi)
+            return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, self.name, t0)
+        F, feasible, method, it = exact_solve(A, tau, self._h, c, lo, hi, None, tol_res)
+        status = Status.FALLBACK if feasible else Status.INFEASIBLE
+        return make_allocation(A, tau, F, lo, hi, status, method, t0, it)
