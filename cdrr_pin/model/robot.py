@@ -166,6 +166,11 @@ class CableRobot:
         return self._geometry
 
     @property
+    def cable_geometry(self) -> CableGeometry:
+        """The precomputed cable kinematics (unchecked fast path for the simulation loop)."""
+        return self._require_cables()
+
+    @property
     def ncables(self) -> int:
         """Number of cables m (0 without a cable set)."""
         return 0 if self.cables is None else len(self.cables)

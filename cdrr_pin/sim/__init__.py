@@ -1,1 +1,40 @@
-"""(placeholder, filled by its issue)"""
+"""The fixed-step simulation loop, its schedules and its results."""
+
+from cdrr_pin.sim.loop import (
+    DEFAULT_DT,
+    Simulation,
+    StabilityCheck,
+    check_time_step,
+    hand_positions,
+)
+from cdrr_pin.sim.result import STATUS_CODES, STATUS_NAMES, SimResult, trapezoid
+from cdrr_pin.sim.schedules import (
+    ConstantPlant,
+    DisturbanceSchedule,
+    MassScaleSchedule,
+    NoDisturbance,
+    PlantSchedule,
+    Window,
+    WindowedDisturbance,
+    cosine_disturbance,
+)
+
+__all__ = [
+    "DEFAULT_DT",
+    "STATUS_CODES",
+    "STATUS_NAMES",
+    "ConstantPlant",
+    "DisturbanceSchedule",
+    "MassScaleSchedule",
+    "NoDisturbance",
+    "PlantSchedule",
+    "SimResult",
+    "Simulation",
+    "StabilityCheck",
+    "Window",
+    "WindowedDisturbance",
+    "check_time_step",
+    "cosine_disturbance",
+    "hand_positions",
+    "trapezoid",
+]

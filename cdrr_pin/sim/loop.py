@@ -1,0 +1,430 @@
+"""The fixed-step simulation loop (DESIGN §3).
+
+At each sample t_k = k·dt:
+
+1. the controller gives τ_cmd from the measured state and the reference (q_d, q̇_d, q̈_d)(t_k);
+2. the allocator gives tensions F within bounds with A(q_k) F ≈ τ_cmd;
+3. the plant receives τ = A(q_k)(F + Ω(t_k)) (Eq. 6), held over [t_k, t_k+1) as a motor drive
+   holds its command; with ``cable_update="stage"`` the tensions are held but the cable
+   geometry A(q) is re-evaluated at every integrator stage instead;
+4. the plant's own forward dynamics (ABA, Eq. 31 with M⁻¹) advance the state by RK4 (default)
+   or semi-implicit Euler. The plant is the schedule's robot at t_k, which may differ from the
+   controller's model (the paper's 1.1× mass uncertainty).
+
+The controller and the allocator are the only places a user's choice enters; the loop itself
+only composes them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from cdrr_pin.errors import InvalidArgument, SimulationDiverged, UnstableTimeStep
+from cdrr_pin.sim.result import STATUS_CODES, SimResult
+from cdrr_pin.sim.schedules import (
+    ConstantPlant,
+    DisturbanceSchedule,
+    NoDisturbance,
+    PlantSchedule,
+)
+
+if TYPE_CHECKING:
+    from cdrr_pin.allocation import Allocator
+    from cdrr_pin.control import Controller
+    from cdrr_pin.model.robot import CableRobot
+
+FloatArray = NDArray[np.float64]
+
+DEFAULT_DT = 1e-4  # [s] stable and accurate for the paper's gains (see README, "Time step")
+INTEGRATORS = ("rk4", "euler")
+CABLE_UPDATES = ("hold", "stage")
+DIVERGENCE_SPEED = 1e6  # [rad/s] a joint rate above this is treated as divergence
+
+
+class Trajectory(Protocol):
+    """What the loop needs of a planned reference (``cdrr_pin.planning.JointTrajectory``)."""
+
+    t: FloatArray
+    q: FloatArray
+    v: FloatArray
+    a: FloatArray
+    hand_des: FloatArray
+
+    def resample(self, dt: float) -> Trajectory: ...
+
+
+@dataclass(frozen=True)
+class StabilityCheck:
+    """Linearised sample-and-hold stability of the closed loop at one time step.
+
+    The controller's torque is linearised by finite differences (stiffness K = −∂τ/∂q,
+    damping D = −∂τ/∂q̇) at the start (and end) of the reference, the plant is the double
+    integrator M q̈ = τ held over the step (exact zero-order-hold discretisation), and the
+    spectral radius of the sampled closed loop decides: ρ < 1 is stable.
+
+    Attributes:
+        dt: The step checked [s].
+        spectral_radius: ρ of the sampled closed loop (worst of the probed times).
+        dt_max: Largest stable step found by bisection [s].
+        fast_eigenvalue: Largest eigenvalue of M⁻¹D [1/s].
+    """
+
+    dt: float
+    spectral_radius: float
+    dt_max: float
+    fast_eigenvalue: float
+
+
+def _linearise(controller: Controller, robot: CableRobot, t: float, q: FloatArray,
+               v: FloatArray, q_d: FloatArray, v_d: FloatArray,
+               a_d: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    n = q.size
+    h = 1e-7
+    stiff = np.zeros((n, n))
+    damp = np.zeros((n, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = h
+        stiff[:, j] = -(controller.torque(t, q + e, v, q_d, v_d, a_d)
+                        - controller.torque(t, q - e, v, q_d, v_d, a_d)) / (2 * h)
+        damp[:, j] = -(controller.torque(t, q, v + e, q_d, v_d, a_d)
+                       - controller.torque(t, q, v - e, q_d, v_d, a_d)) / (2 * h)
+    return robot.mass_matrix(q), stiff, damp
+
+
+def _spectral_radius(m_inv: FloatArray, stiff: FloatArray, damp: FloatArray, dt: float) -> float:
+    n = m_inv.shape[0]
+    eye = np.eye(n)
+    phi = np.block([[eye, dt * eye], [np.zeros((n, n)), eye]])
+    gamma = np.vstack([0.5 * dt**2 * m_inv, dt * m_inv])
+    closed = phi - gamma @ np.hstack([stiff, damp])
+    return float(np.abs(np.linalg.eigvals(closed)).max())
+
+
+def check_time_step(controller: Controller, robot: CableRobot, trajectory: Trajectory,
+                    dt: float) -> StabilityCheck:
+    """Linearised stability of the sampled closed loop (see :class:`StabilityCheck`).
+
+    Probes the controller at the first and the last sample of the reference (its gains may
+    change over time, e.g. a shrinking boundary layer), then resets it.
+    """
+    worst = 0.0
+    dt_max = math.inf
+    fast = 0.0
+    try:
+        for k in (0, len(trajectory.t) - 1):
+            t = float(trajectory.t[k])
+            q_d, v_d, a_d = trajectory.q[k], trajectory.v[k], trajectory.a[k]
+            mass, stiff, damp = _linearise(controller, robot, t, q_d.copy(), v_d.copy(), q_d,
+                                           v_d, a_d)
+            m_inv = np.linalg.inv(mass)
+            fast = max(fast, float(np.abs(np.linalg.eigvals(m_inv @ damp)).max()))
+            worst = max(worst, _spectral_radius(m_inv, stiff, damp, dt))
+            lo, hi = 0.0, 1.0
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if _spectral_radius(m_inv, stiff, damp, mid) < 1.0:
+                    lo = mid
+                else:
+                    hi = mid
+            dt_max = min(dt_max, lo)
+    finally:
+        controller.reset()
+    return StabilityCheck(dt, worst, dt_max, fast)
+
+
+class Simulation:
+    """A closed loop: controller → allocator → cables → plant, at a fixed step.
+
+    Args:
+        controller: Gives τ_cmd (it holds its own, nominal, model).
+        allocator: Gives the tensions; it is reset before each run.
+        trajectory: The reference, sampled at ``dt`` (resampled if it is not).
+        plant: The plant robot, or a :class:`PlantSchedule` (model uncertainty).
+        disturbance: Ω(t) added to the tensions (default none).
+        dt: Time step [s] (default 0.1 ms, see :data:`DEFAULT_DT`).
+        integrator: ``"rk4"`` (default) or ``"euler"`` (semi-implicit).
+        cable_update: ``"hold"`` (A(q_k) held over the step, default) or ``"stage"`` (A
+            re-evaluated at each integrator stage with the tensions held).
+        check_dt: ``"raise"`` (default) refuses a step that the linearised closed loop makes
+            unstable and warns when it is within 20 % of the limit; ``"warn"`` only warns;
+            ``"off"`` skips the check.
+        q0: Initial joint angles [rad] (default: the reference's first sample).
+        v0: Initial joint rates [rad/s] (default zero).
+
+    Raises:
+        UnstableTimeStep: ``dt`` is too large for the controller's gains (see
+            :func:`check_time_step`); the message gives the largest stable step.
+        InvalidArgument: Mismatched sizes, unknown integrator, robot without cables.
+    """
+
+    def __init__(
+        self,
+        controller: Controller,
+        allocator: Allocator,
+        trajectory: Trajectory,
+        plant: CableRobot | PlantSchedule,
+        disturbance: DisturbanceSchedule | None = None,
+        dt: float = DEFAULT_DT,
+        integrator: str = "rk4",
+        cable_update: str = "hold",
+        check_dt: str = "raise",
+        q0: FloatArray | None = None,
+        v0: FloatArray | None = None,
+    ) -> None:
+        if not (math.isfinite(dt) and dt > 0):
+            raise InvalidArgument(f"dt must be a finite time step > 0 [s], got {dt}")
+        if integrator not in INTEGRATORS:
+            raise InvalidArgument(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
+        if cable_update not in CABLE_UPDATES:
+            raise InvalidArgument(
+                f"cable_update must be one of {CABLE_UPDATES}, got {cable_update!r}"
+            )
+        if check_dt not in ("raise", "warn", "off"):
+            raise InvalidArgument(f"check_dt must be 'raise', 'warn' or 'off', got {check_dt!r}")
+        self.controller = controller
+        self.allocator = allocator
+        self.schedule = plant if isinstance(plant, PlantSchedule) else ConstantPlant(plant)
+        self.robot = self.schedule.plants()[0]
+        if self.robot.ncables == 0:
+            raise InvalidArgument(f"{self.robot.source} has no cables: the loop needs a cable set")
+        self.disturbance = disturbance if disturbance is not None else NoDisturbance()
+        self.dt = float(dt)
+        self.integrator = integrator
+        self.cable_update = cable_update
+        traj_dt = float(trajectory.t[1] - trajectory.t[0]) if len(trajectory.t) > 1 else dt
+        if abs(traj_dt - self.dt) > 1e-12 * self.dt:
+            trajectory = trajectory.resample(self.dt)
+        self.trajectory = trajectory
+        n = self.robot.nq
+        if trajectory.q.shape[1] != n:
+            raise InvalidArgument(
+                f"trajectory has {trajectory.q.shape[1]} joints, the robot {n}"
+            )
+        self.q0 = np.array(trajectory.q[0] if q0 is None else q0, dtype=np.float64)
+        self.v0 = np.zeros(n) if v0 is None else np.array(v0, dtype=np.float64)
+        if self.q0.shape != (n,) or self.v0.shape != (n,):
+            raise InvalidArgument(f"q0 and v0 must have shape ({n},)")
+        self.stability: StabilityCheck | None = None
+        if check_dt != "off":
+            self.stability = check_time_step(controller, self.robot, trajectory, self.dt)
+            rho, dt_max = self.stability.spectral_radius, self.stability.dt_max
+            message = (
+                f"time step dt = {self.dt:g} s with {controller!r}: the sampled closed loop "
+                f"has spectral radius {rho:.4f} (largest stable step {dt_max:.3g} s; the "
+                f"fastest pole of M^-1 K_D is {self.stability.fast_eigenvalue:.0f} 1/s)"
+            )
+            if rho >= 1.0:
+                if check_dt == "raise":
+                    raise UnstableTimeStep(message + f": unstable, use dt < {dt_max:.3g} s")
+                warnings.warn(message + ": UNSTABLE", RuntimeWarning, stacklevel=2)
+            elif self.dt > 0.8 * dt_max:
+                warnings.warn(message + ": close to the limit", RuntimeWarning, stacklevel=2)
+
+    # ------------------------------------------------------------------------------------------
+    def run(
+        self,
+        duration: float | None = None,
+        progress: Callable[[float], None] | None = None,
+        partial_path: str | None = None,
+    ) -> SimResult:
+        """Simulate from t = 0 for ``duration`` [s] (default: the whole reference).
+
+        Args:
+            duration: Simulated time [s], at most the reference's duration.
+            progress: Called with the fraction done (0..1) about a hundred times per run.
+            partial_path: Where to save what was computed if the simulation diverges.
+
+        Raises:
+            SimulationDiverged: The state became non-finite (or a joint rate exceeded
+                1e6 rad/s); the message names the time and the step, ``exc.result`` holds the
+                samples computed so far (also saved to ``partial_path`` if given).
+        """
+        traj = self.trajectory
+        total = len(traj.t) - 1
+        steps = total if duration is None else int(round(duration / self.dt))
+        if steps < 1 or steps > total:
+            raise InvalidArgument(
+                f"duration must be within the reference's (0, {total * self.dt:g}] s, "
+                f"got {duration}"
+            )
+        self.controller.reset()
+        self.allocator.reset()
+        dt = self.dt
+        n, m = self.robot.nq, self.robot.ncables
+        k_all = steps + 1
+        t_grid = np.arange(k_all) * dt
+        omega_all = self.disturbance.values(t_grid, m)
+        omega_on = np.any(omega_all != 0.0, axis=1)
+        plants = self.schedule.plants()
+        plant_idx = self.schedule.index(t_grid).astype(np.int8)
+        models = [(p.model, p.data) for p in plants]
+        geo = self.robot.cable_geometry
+        geo_model, geo_data = self.robot.model, self.robot.model.createData()
+
+        q_rec = np.empty((k_all, n))
+        v_rec = np.empty((k_all, n))
+        tau_cmd = np.empty((k_all, n))
+        tau_app = np.empty((k_all, n))
+        f_rec = np.empty((k_all, m))
+        status = np.empty(k_all, dtype=np.int8)
+        margin = np.empty(k_all)
+        residual = np.empty(k_all)
+        codes = STATUS_CODES
+
+        q_d_all, v_d_all, a_d_all = traj.q, traj.v, traj.a
+        torque = self.controller.torque
+        solve = self.allocator.solve
+        structure = geo.structure_matrix
+        aba = pin.aba
+        rk4 = self.integrator == "rk4"
+        stage = self.cable_update == "stage"
+        h2, h6 = 0.5 * dt, dt / 6.0
+        q = self.q0.copy()
+        v = self.v0.copy()
+        every = max(1, k_all // 100)
+        diverged: tuple[int, str] | None = None
+        started = time.perf_counter()
+
+        for k in range(k_all):
+            t = k * dt
+            a_mat = structure(geo_model, geo_data, q)
+            tau = torque(t, q, v, q_d_all[k], v_d_all[k], a_d_all[k])
+            alloc = solve(a_mat, tau)
+            f = alloc.tensions
+            if omega_on[k]:
+                f_applied = f + omega_all[k]
+            else:
+                f_applied = f
+            applied = a_mat @ f_applied
+            q_rec[k] = q
+            v_rec[k] = v
+            tau_cmd[k] = tau
+            tau_app[k] = applied
+            f_rec[k] = f
+            status[k] = codes[alloc.status]
+            margin[k] = alloc.margin
+            residual[k] = alloc.residual
+            if k == steps:
+                break
+            model, data = models[plant_idx[k]]
+            if rk4:
+                if stage:
+                    k1 = aba(model, data, q, v, applied)
+                    q2 = q + h2 * v
+                    v2 = v + h2 * k1
+                    k2 = aba(model, data, q2, v2, structure(geo_model, geo_data, q2) @ f_applied)
+                    q3 = q + h2 * v2
+                    v3 = v + h2 * k2
+                    k3 = aba(model, data, q3, v3, structure(geo_model, geo_data, q3) @ f_applied)
+                    q4 = q + dt * v3
+                    v4 = v + dt * k3
+                    k4 = aba(model, data, q4, v4, structure(geo_model, geo_data, q4) @ f_applied)
+                else:
+                    k1 = aba(model, data, q, v, applied)
+                    v2 = v + h2 * k1
+                    k2 = aba(model, data, q + h2 * v, v2, applied)
+                    v3 = v + h2 * k2
+                    k3 = aba(model, data, q + h2 * v2, v3, applied)
+                    v4 = v + dt * k3
+                    k4 = aba(model, data, q + dt * v3, v4, applied)
+                q = q + h6 * (v + 2.0 * (v2 + v3) + v4)
+                v = v + h6 * (k1 + 2.0 * (k2 + k3) + k4)
+            else:
+                v = v + dt * aba(model, data, q, v, applied)
+                q = q + dt * v
+            speed2 = float(v @ v) + float(q @ q)
+            if not speed2 < DIVERGENCE_SPEED**2:
+                diverged = (k + 1, "non-finite state" if not math.isfinite(speed2)
+                            else f"joint rate above {DIVERGENCE_SPEED:g} rad/s")
+                break
+            if progress is not None and k % every == 0:
+                progress(k / steps)
+        wall = time.perf_counter() - started
+        if progress is not None and diverged is None:
+            progress(1.0)
+
+        kept = k_all if diverged is None else diverged[0]
+        result = self._result(
+            kept, t_grid, q_rec, v_rec, tau_cmd, tau_app, f_rec, omega_all, status, margin,
+            residual, plant_idx, wall, steps,
+        )
+        if diverged is not None:
+            step, why = diverged
+            saved = None
+            if partial_path is not None:
+                saved = str(result.save(partial_path))
+            where = f"; the {step} samples computed are saved in {saved}" if saved else ""
+            exc = SimulationDiverged(
+                f"simulation diverged at step {step} (t = {step * dt:.6g} s): {why}{where}",
+                step=step, time=step * dt, partial_path=saved,
+            )
+            exc.result = result  # type: ignore[attr-defined]
+            raise exc
+        return result
+
+    def _result(self, kept: int, t_grid: FloatArray, q: FloatArray, v: FloatArray,
+                tau_cmd: FloatArray, tau_app: FloatArray, f: FloatArray, omega: FloatArray,
+                status: NDArray[np.int8], margin: FloatArray, residual: FloatArray,
+                plant_idx: NDArray[np.int8], wall: float, steps: int) -> SimResult:
+        traj = self.trajectory
+        robot = self.robot
+        hand = hand_positions(robot, q[:kept])
+        meta: dict[str, Any] = {
+            "controller": self.controller.params(),
+            "allocator": getattr(self.allocator, "name", type(self.allocator).__name__),
+            "dt": self.dt,
+            "integrator": self.integrator,
+            "cable_update": self.cable_update,
+            "plant": self.schedule.describe(),
+            "disturbance": self.disturbance.describe(),
+            "robot": robot.source,
+            "cables": None if robot.cables is None else robot.cables.source,
+            "wall_time": wall,
+            "steps": steps,
+            "us_per_step": 1e6 * wall / max(kept, 1),
+        }
+        if self.stability is not None:
+            meta["dt_max"] = self.stability.dt_max
+            meta["spectral_radius"] = self.stability.spectral_radius
+        return SimResult(
+            t=t_grid[:kept].copy(),
+            q=q[:kept],
+            v=v[:kept],
+            q_des=np.array(traj.q[:kept]),
+            v_des=np.array(traj.v[:kept]),
+            a_des=np.array(traj.a[:kept]),
+            hand=hand,
+            hand_des=np.array(traj.hand_des[:kept]),
+            tau_cmd=tau_cmd[:kept],
+            tau_applied=tau_app[:kept],
+            tensions=f[:kept],
+            disturbance=omega[:kept],
+            status=status[:kept],
+            margin=margin[:kept],
+            residual=residual[:kept],
+            plant_index=plant_idx[:kept],
+            lower_limits=robot.lower_limits,
+            upper_limits=robot.upper_limits,
+            meta=meta,
+        )
+
+
+def hand_positions(robot: CableRobot, q: FloatArray) -> FloatArray:
+    """Hand positions for a sequence of configurations (k, 3) [m]."""
+    model, data = robot.model, robot.model.createData()
+    fid = model.getFrameId(robot.hand_frame)
+    out = np.empty((q.shape[0], 3))
+    for i in range(q.shape[0]):
+        pin.forwardKinematics(model, data, q[i])
+        out[i] = pin.updateFramePlacement(model, data, fid).translation
+    return out
