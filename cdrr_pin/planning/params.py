@@ -10,30 +10,43 @@ Defaults and why
   entries on the paper's arm are 0.02-0.4 m² (hand-Jacobian singular values 0.15-0.64 m at
   phi0).
 - ``l_s = 1e-5`` [1/rad²]: damping of the least squares, far below σ_min² ≈ 0.02 m² of the
-  paper's arm, so it costs < 0.1 % of each hand increment (the drift of Eq. 25 stays below
-  1 mm), yet bounds the joint rate near a singularity (straight elbow) at about
+  paper's arm, so it costs < 0.1 % of each hand increment (Eq. 25 drifts by 0.04 mm over the
+  paper's motion), yet bounds the joint rate near a singularity (straight elbow) at about
   |Ẋ| / (2 √l_s) ≈ 8 rad/s for the paper's 0.05 m/s.
 - ``b0 = 1`` [1/rad²]: 2.5-50 times JᵀL_E J, so at a limit the weight takes over the joint:
-  with Eq. 25 on the cross-body reach it holds φ1 at about −38° for the −40° limit.
+  with Eq. 25 on the cross-body reach it holds φ1 at −37.9° for the −40° limit. A larger b0
+  holds harder but stops the joint more abruptly on entering the last ρ (q̈_d of ~1000 rad/s²
+  with b0 = 1000, against ~30 rad/s² with b0 = 1) and, because Eq. 24 weighs motion both
+  ways, also holds the joint when the task pulls it back (with b0 = 1000 the closed-loop hand
+  never returns to the path; see ``one_sided``).
 - ``rho = 10°``: the weight acts in the last 10° of each range; 10° is well below half of
   every Table II range (70°, 100°, 75°) and the paper's motion stays ≥ 26.8° from the limits,
-  so the weight is zero along it, as the paper's Fig. 2 suggests for the unconstrained part.
-- ``mode = "closed_loop"``: corrects the accumulated task error (hand within 1 µm of the paper's
-  path, where Eq. 25 drifts by about 1 mm); ``"incremental"`` is Eq. 25 as printed.
+  so the weight is zero along it.
+- ``mode = "closed_loop"``: corrects the accumulated task error (hand within 1e-8 m of the
+  paper's path, where Eq. 25 drifts by 4e-5 m); ``"incremental"`` is Eq. 25 as printed.
 - ``task_gain = 1000`` [1/s]: with the 1 ms step, each step corrects the whole accumulated
-  error, i.e. the step solves for X_des(t_k) − X(q_{k−1}). The fraction per step is
-  min(1, task_gain · h).
-- ``plan_dt = 1 ms``: the hand path changes by at most 0.05 mm per step, so the linearisation
-  error per step is ~1e-9 m; planning 10 s costs about 10⁴ steps. The trajectory is then a
+  error, i.e. the step solves for X_des(t_k) − X(q_{k−1}) (fraction min(1, task_gain · h)).
+  Lower gains are smoother at t = 0 but, with the two-way weight, let the error pile up while
+  a joint sits at its limit and release it in a jerk when the path comes back.
+- ``plan_dt = 1 ms``: the hand path moves at most 0.05 mm per step, so the linearisation
+  error per step is ~1e-9 m; planning 10 s costs 10⁴ steps (≈ 0.3 s). The trajectory is the
   cubic spline through these knots, sampled at any step (0.1 ms for the simulation).
 - ``limit_guard = True``, ``guard_margin = 0.5°``, ``guard_gain = 20`` [1/s]: the weight alone
   does not make the limit win against a closed-loop correction (the accumulated error keeps
-  growing and eventually beats any b0), so each step is the box-constrained QP
+  growing and eventually beats any b0: φ1 reaches −69° with b0 = 1 and −49° with b0 = 1000),
+  so each step is the box-constrained QP
   min ‖J Δq − e‖²_{L_E} + Δqᵀ(L_A + L_S)Δq subject to the velocity damper
   −γ (q − (φ_min + m)) ≤ Δq ≤ γ (φ_max − m − q), γ = min(1, guard_gain · h). A joint then
   approaches its guarded bound exponentially with a 50 ms time constant and never crosses it;
   the 0.5° margin keeps the spline between knots, and the controllers' tracking error, inside
   the range.
+- ``one_sided = False``: Eq. 24 as printed (the weight acts on motion in both directions).
+  True releases it for joints the step moves back towards the middle (the hand then returns
+  for any b0, at the price of a jump in q̈_d at the release).
+- ``error_damping = True``: Levenberg-Marquardt damping ½‖e‖²_{L_E} (Sugihara 2011), zero on
+  the path, keeps the steps tame when the target is out of reach.
+- ``max_joint_rate = 2π rad/s``: far above therapy speeds (≤ 1.5 rad/s on the reach demo,
+  0.1 rad/s on the paper's motion); it only bounds q̇_d for unreachable targets.
 """
 
 from __future__ import annotations

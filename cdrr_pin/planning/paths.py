@@ -257,8 +257,8 @@ def cross_body_reach_path(
     is back at 8 s (:attr:`ReachHandPath.end`), inside the paper's 10 s run. On the paper's arm
     the far point is hand(phi0) + (0, 0.35, 0) ≈ (0.528, 0.375, −0.144) m; the arm is not
     redundant for a 3-D position, so it is reached only with phi1 = −atan2(0.375, 0.144) ≈ −69°,
-    past the −40° limit: without JLA phi1 leaves its range, with JLA it stops at the limit and the hand
-    falls short until the path comes back into reach.
+    past the −40° limit: without JLA phi1 leaves its range, with JLA it stops at the limit and
+    the hand falls short until the path comes back into reach.
 
     Args:
         robot: Any arm with ``hand_position(q)``.

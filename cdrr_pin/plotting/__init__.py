@@ -1,0 +1,1 @@
+"""Figures of the results (matplotlib, Agg backend, written atomically)."""
