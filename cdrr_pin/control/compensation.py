@@ -148,7 +148,8 @@ class IndependentJointCompensation:
         Hot path: inputs are not validated.
 
         Args:
-            t: Time [s] (non-decreasing between resets).
+            t: Time [s], not earlier than the first call's time t₀ since the last reset
+                (β is a function of t − t₀ only, so calls may repeat or revisit times).
             e: Position error q − q_d (n,) [rad].
             e_dot: Velocity error q̇ − q̇_d (n,) [rad/s].
             v: Measured joint rates (n,) [rad/s] (for θ).
