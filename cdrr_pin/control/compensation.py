@@ -7,6 +7,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin.control import defaults
 from cdrr_pin.control._params import common_size, positive_array, to_json
 from cdrr_pin.errors import ControlError
 
@@ -56,7 +57,8 @@ class IndependentJointCompensation:
         phi: φ_i of Eq. 57, a scalar or one value per joint [s].
         psi: ψ_i of Eq. 52, a scalar or one value per joint [s].
         beta0: β_i(0) of Eq. 52, a scalar or one value per joint [N·m·rad].
-        beta_min: Floor of β_i, ≤ beta0, a scalar or one value per joint [N·m·rad].
+        beta_min: Floor of β_i, ≤ beta0, a scalar or one value per joint [N·m·rad]; default
+            :data:`~cdrr_pin.control.defaults.BETA_MIN` = 0.08 (bounds the layer's gain).
             Use a tiny value (e.g. 1e-12) to approximate the paper's unclamped layer.
 
     Raises:
@@ -70,7 +72,7 @@ class IndependentJointCompensation:
         phi: ArrayLike,
         psi: ArrayLike,
         beta0: ArrayLike,
-        beta_min: ArrayLike,
+        beta_min: ArrayLike = defaults.BETA_MIN,
     ) -> None:
         d = positive_array("delta", delta, 3, units="N·m, N·m·s/rad, N·m·s²/rad", allow_zero=True)
         if d[0] <= 0.0:
