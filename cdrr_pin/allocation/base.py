@@ -307,7 +307,7 @@ class Allocator(abc.ABC):
         tau = tau if type(tau) is np.ndarray else np.asarray(tau, dtype=np.float64)
         if A.ndim != 2 or tau.shape != (A.shape[0],):
             raise ShapeError("A, tau", "(n, m) and (n,)", f"{A.shape} and {tau.shape}")
-        if not np.isfinite(tau).all():
+        if not math.isfinite(tau @ tau) and not np.isfinite(tau).all():
             raise NonFiniteError("tau", int(np.flatnonzero(~np.isfinite(tau))[0]))
         if A.shape[1] != self._m:
             self._configure(A.shape[1])

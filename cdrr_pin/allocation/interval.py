@@ -47,19 +47,14 @@ POINT_TOL = 1e-10
 """[N] an interval of λ that is empty by less than this is a single point (rounding)."""
 
 
-def _det3(a: list[float], b: list[float], c: list[float]) -> float:
-    """Determinant of the 3×3 matrix with columns a, b, c."""
-    return (
-        a[0] * (b[1] * c[2] - b[2] * c[1])
-        - b[0] * (a[1] * c[2] - a[2] * c[1])
-        + c[0] * (a[1] * b[2] - a[2] * b[1])
-    )
-
-
 def null_and_particular_3x4(
     rows: list[list[float]], tau: list[float]
 ) -> tuple[list[float], list[float]] | None:
     """Unit null vector ξ and minimum-norm solution F_p = A⁺τ of a 3×4 system, in floats.
+
+    ξ_j = (−1)^j det(A without column j) (the generalised cross product of the rows, Eq. 13);
+    F_p from Cramer's rule on the three columns with the largest determinant, projected
+    orthogonally to ξ (Eqs. 11-12).
 
     Args:
         rows: The three rows of A (4 floats each) [N·m/N].
@@ -69,37 +64,51 @@ def null_and_particular_3x4(
         (ξ, F_p), with ξ of unit norm and Σξ ≥ 0; None when A is rank-deficient.
     """
     a, b, e = rows
-    m01 = b[0] * e[1] - b[1] * e[0]
-    m02 = b[0] * e[2] - b[2] * e[0]
-    m03 = b[0] * e[3] - b[3] * e[0]
-    m12 = b[1] * e[2] - b[2] * e[1]
-    m13 = b[1] * e[3] - b[3] * e[1]
-    m23 = b[2] * e[3] - b[3] * e[2]
-    x = [
-        a[1] * m23 - a[2] * m13 + a[3] * m12,
-        -(a[0] * m23 - a[2] * m03 + a[3] * m02),
-        a[0] * m13 - a[1] * m03 + a[3] * m01,
-        -(a[0] * m12 - a[1] * m02 + a[2] * m01),
-    ]
-    nrm = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3])
-    fro = math.sqrt(sum(v * v for v in a) + sum(v * v for v in b) + sum(v * v for v in e))
-    if not nrm > RANK_TOL * fro * fro * fro:
+    a0, a1, a2, a3 = a
+    b0, b1, b2, b3 = b
+    e0, e1, e2, e3 = e
+    m01 = b0 * e1 - b1 * e0
+    m02 = b0 * e2 - b2 * e0
+    m03 = b0 * e3 - b3 * e0
+    m12 = b1 * e2 - b2 * e1
+    m13 = b1 * e3 - b3 * e1
+    m23 = b2 * e3 - b3 * e2
+    x0 = a1 * m23 - a2 * m13 + a3 * m12
+    x1 = a2 * m03 - a0 * m23 - a3 * m02
+    x2 = a0 * m13 - a1 * m03 + a3 * m01
+    x3 = a1 * m02 - a0 * m12 - a2 * m01
+    nrm = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2 + x3 * x3)
+    fro2 = (
+        a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3 + b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
+        + e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3
+    )
+    if not nrm > RANK_TOL * fro2 * math.sqrt(fro2):
         return None
-    # Cramer's rule on the three columns whose determinant (= ±x_j) is largest.
-    j = max(range(4), key=lambda k: abs(x[k]))
-    cols = [[a[k], b[k], e[k]] for k in range(4) if k != j]
-    det = _det3(cols[0], cols[1], cols[2])
+    # Cramer's rule on the three columns whose determinant (= ±x_j) is largest
+    ax = [abs(x0), abs(x1), abs(x2), abs(x3)]
+    j = ax.index(max(ax))
+    cols = [(a0, b0, e0), (a1, b1, e1), (a2, b2, e2), (a3, b3, e3)]
+    del cols[j]
+    (p0, p1, p2), (q0, q1, q2), (r0, r1, r2) = cols
+    t0, t1, t2 = tau
+    c0 = q1 * r2 - q2 * r1
+    c1 = q2 * r0 - q0 * r2
+    c2 = q0 * r1 - q1 * r0
+    inv = 1.0 / (p0 * c0 + p1 * c1 + p2 * c2)
     y = [
-        _det3(tau, cols[1], cols[2]) / det,
-        _det3(cols[0], tau, cols[2]) / det,
-        _det3(cols[0], cols[1], tau) / det,
+        (t0 * c0 + t1 * c1 + t2 * c2) * inv,
+        (p0 * (t1 * r2 - t2 * r1) + p1 * (t2 * r0 - t0 * r2) + p2 * (t0 * r1 - t1 * r0)) * inv,
+        (p0 * (q1 * t2 - q2 * t1) + p1 * (q2 * t0 - q0 * t2) + p2 * (q0 * t1 - q1 * t0)) * inv,
     ]
     y.insert(j, 0.0)
-    s = 1.0 / nrm if x[0] + x[1] + x[2] + x[3] >= 0 else -1.0 / nrm
-    xi = [v * s for v in x]
-    p = y[0] * xi[0] + y[1] * xi[1] + y[2] * xi[2] + y[3] * xi[3]
-    Fp = [y[k] - p * xi[k] for k in range(4)]
-    return xi, Fp
+    s = 1.0 / nrm if x0 + x1 + x2 + x3 >= 0 else -1.0 / nrm
+    x0 *= s
+    x1 *= s
+    x2 *= s
+    x3 *= s
+    y0, y1, y2, y3 = y
+    p = y0 * x0 + y1 * x1 + y2 * x2 + y3 * x3
+    return [x0, x1, x2, x3], [y0 - p * x0, y1 - p * x1, y2 - p * x2, y3 - p * x3]
 
 
 def null_and_particular(A: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray] | None:
@@ -133,13 +142,19 @@ def lambda_interval(
     lam_hi = math.inf
     for f, x, l, u in zip(Fp, xi, lo, hi, strict=True):
         if x > 0.0:
-            lam_lo = max(lam_lo, (l - f) / x)
-            lam_hi = min(lam_hi, (u - f) / x)
+            v = (l - f) / x
+            w = (u - f) / x
         elif x < 0.0:
-            lam_lo = max(lam_lo, (u - f) / x)
-            lam_hi = min(lam_hi, (l - f) / x)
-        elif not l <= f <= u:
+            v = (u - f) / x
+            w = (l - f) / x
+        elif l <= f <= u:
+            continue
+        else:
             return math.inf, -math.inf
+        if v > lam_lo:
+            lam_lo = v
+        if w < lam_hi:
+            lam_hi = w
     return lam_lo, lam_hi
 
 
@@ -172,7 +187,9 @@ def interval_tensions(
             return None, lam_hi - lam_lo
         lam_lo = lam_hi = 0.5 * (lam_lo + lam_hi)  # a one-point interval, up to rounding
     if h is None or c is None:
-        lam = -sum([f * x for f, x in zip(Fp, xi, strict=True)])  # ≈ 0: F_p ⟂ ξ
+        lam = 0.0
+        for f, x in zip(Fp, xi, strict=True):
+            lam -= f * x  # ≈ 0: F_p ⟂ ξ
     else:
         num = 0.0
         den = 0.0
@@ -180,8 +197,11 @@ def interval_tensions(
             num += hk * xk * (fk - ck)
             den += hk * xk * xk
         lam = -num / den
-    lam = min(max(lam, lam_lo), lam_hi)
-    F = [min(max(f + x * lam, l), u) for f, x, l, u in zip(Fp, xi, lo, hi, strict=True)]
+    lam = lam_lo if lam < lam_lo else (lam_hi if lam > lam_hi else lam)
+    F = []
+    for f, x, l, u in zip(Fp, xi, lo, hi, strict=True):
+        v = f + x * lam
+        F.append(l if v < l else (u if v > u else v))
     return F, lam_hi - lam_lo
 
 

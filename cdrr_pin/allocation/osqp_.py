@@ -35,8 +35,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cdrr_pin.allocation.base import (
-    FEASIBILITY_TOL,
     CERTIFY_TOL,
+    FEASIBILITY_TOL,
     Allocation,
     Allocator,
     FloatArray,

@@ -1,0 +1,349 @@
+"""Tension allocation checked against known solutions, a brute-force solver and the KKT conditions.
+
+The problems (tests/allocation_problems.py) are built from their answers, so "agrees with the
+known solution" is an independent check; :func:`brute_force_qp` (enumeration of faces) and
+:func:`kkt_residual` (scipy BVLS fit of the multipliers) are independent of the library code.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import cdrr_pin
+from cdrr_pin import paper
+from cdrr_pin.allocation import (
+    Allocation,
+    LambdaIntervalAllocator,
+    OsqpAllocator,
+    PseudoInverseAllocator,
+    QpsolversAllocator,
+    make_allocator,
+    solve_batch,
+)
+from cdrr_pin.cables import Cable, CableSet
+from cdrr_pin.errors import (
+    InfeasibleTorque,
+    InvalidArgument,
+    NonFiniteError,
+    ShapeError,
+    SolverNotFound,
+    UnsupportedRedundancy,
+)
+from tests.allocation_problems import (
+    Problem,
+    brute_force_qp,
+    ill_conditioned,
+    infeasible,
+    kkt_residual,
+    multi_redundant,
+    random_feasible,
+    robot_problems,
+)
+
+TOL_F = 1e-6  # [N]
+RANDOM = random_feasible(700, seed=10)
+ILL = ill_conditioned(400, seed=11)
+ONE_REDUNDANT = RANDOM + ILL  # ≥ 1000 problems
+
+
+def _check_feasible(alloc: Allocation, p: Problem) -> None:
+    assert alloc.residual <= 1e-9 * (1 + np.linalg.norm(p.tau))
+    assert np.all(alloc.tensions >= p.lo - 1e-9) and np.all(alloc.tensions <= p.hi + 1e-9)
+    assert alloc.ok
+
+
+def test_problem_families_are_what_they_claim():
+    conds = [np.linalg.cond(p.A) for p in ILL]
+    assert 3e2 < np.median(conds) < 3e3
+    widths = np.array([p.width for p in ILL])
+    assert np.all((widths > 0) & (widths <= 5e-3 + 1e-12))
+    nulls = [np.abs(np.linalg.svd(p.A)[2][-1]).min() for p in ILL]
+    assert 1e-4 < np.min(nulls) and np.max(nulls) < 1e-2  # an entry ~ 1e-3
+    assert len(ONE_REDUNDANT) >= 1000
+
+
+def test_interval_and_osqp_agree_with_known_solution_on_1000_problems():
+    interval = LambdaIntervalAllocator(1.0, 150.0)
+    osqp = OsqpAllocator(1.0, 150.0)
+    statuses = {}
+    for p in ONE_REDUNDANT:
+        interval = LambdaIntervalAllocator(p.lo, p.hi)
+        osqp = OsqpAllocator(p.lo, p.hi) if p.family == "ill-conditioned" else osqp
+        if p.family == "random":
+            osqp.reset()
+        a = interval.solve(p.A, p.tau)
+        b = osqp.solve(p.A, p.tau)
+        for alloc in (a, b):
+            _check_feasible(alloc, p)
+            np.testing.assert_allclose(alloc.tensions, p.solution, atol=TOL_F, rtol=0)
+        np.testing.assert_allclose(a.tensions, b.tensions, atol=TOL_F, rtol=0)
+        assert a.margin == pytest.approx(p.width, abs=1e-7)
+        statuses[str(b.status)] = statuses.get(str(b.status), 0) + 1
+    assert set(statuses) <= {"optimal", "fallback"}
+
+
+@pytest.mark.parametrize("p", RANDOM[:60] + ILL[:60], ids=lambda p: p.family)
+def test_against_brute_force_enumeration(p):
+    ref = brute_force_qp(p.A, p.tau, p.lo, p.hi)
+    assert ref is not None
+    np.testing.assert_allclose(ref, p.solution, atol=1e-7, rtol=0)  # the generator is right
+    F = OsqpAllocator(p.lo, p.hi).solve(p.A, p.tau).tensions
+    np.testing.assert_allclose(F, ref, atol=TOL_F, rtol=0)
+
+
+def test_osqp_without_fallback_misses_some_ill_conditioned_problems():
+    """The fallback is not decoration: OSQP alone fails the check on part of the family."""
+    statuses = [
+        str(OsqpAllocator(p.lo, p.hi, fallback=False).solve(p.A, p.tau).status) for p in ILL[:100]
+    ]
+    assert "inaccurate" in statuses
+
+
+@pytest.mark.parametrize("p", multi_redundant(80, seed=12), ids=lambda p: p.family)
+def test_multi_redundant_kkt_and_known_solution(p):
+    alloc = OsqpAllocator(p.lo, p.hi, weights=np.sqrt(p.h), reference=p.c).solve(p.A, p.tau)
+    _check_feasible(alloc, p)
+    kkt = kkt_residual(p.A, p.tau, p.lo, p.hi, alloc.tensions, p.h, p.c)
+    assert kkt["stationarity"] <= 1e-6
+    np.testing.assert_allclose(alloc.tensions, p.solution, atol=TOL_F, rtol=0)
+
+
+def _five_cable_paper_arm() -> cdrr_pin.CableRobot:
+    anchors = {
+        "cable1": (-0.53, 0.03, -0.28),
+        "cable2": (0.39, -0.74, 0.32),
+        "cable3": (0.40, 0.06, 0.30),
+        "cable4": (1.05, 0.53, -0.77),
+    }
+    cables = [Cable(k, v, k, f_min=1.0, f_max=150.0) for k, v in anchors.items()]
+    cables.append(Cable("cable5", (0.2, 0.6, 0.5), "hand", f_min=1.0, f_max=150.0))
+    return cdrr_pin.load_robot(cables=CableSet(tuple(cables)))
+
+
+@pytest.mark.parametrize("robot_name", ["paper5", "human_arm"])
+def test_robots_with_two_redundant_cables_kkt(robot_name, request):
+    if robot_name == "paper5":
+        robot, q0 = _five_cable_paper_arm(), paper.PHI0
+    else:
+        robot = request.getfixturevalue("human_arm")
+        q0 = np.zeros(robot.nq)
+    problems = robot_problems(robot, np.asarray(q0, dtype=float), 25, seed=13)
+    assert problems[0].A.shape[1] - problems[0].A.shape[0] == 2
+    alloc = OsqpAllocator.for_robot(robot)
+    for p in problems:
+        a = alloc.solve(p.A, p.tau)
+        _check_feasible(a, p)
+        assert kkt_residual(p.A, p.tau, p.lo, p.hi, a.tensions)["stationarity"] <= 1e-6
+        np.testing.assert_allclose(a.tensions, p.solution, atol=TOL_F, rtol=0)
+    # gravity compensation on the human arm/paper arm: a smooth real use
+    tau = robot.gravity(q0)
+    a = alloc.solve(robot.structure_matrix(q0), tau)
+    assert (
+        a.ok
+        and kkt_residual(robot.structure_matrix(q0), tau, p.lo, p.hi, a.tensions)["stationarity"]
+        <= 1e-6
+    )
+
+
+@pytest.mark.parametrize("name", ["osqp", "interval", "qpsolvers:osqp"])
+def test_infeasible_returns_least_wrench_error(name):
+    for p in infeasible(30, seed=14):
+        alloc = make_allocator(name, p.lo, p.hi).solve(p.A, p.tau)
+        assert alloc.status == "infeasible"
+        assert not alloc.ok
+        assert np.isfinite(alloc.tensions).all()
+        assert alloc.wrench_error == pytest.approx(p.wrench_error, rel=1e-7)
+        np.testing.assert_allclose(alloc.tensions, p.solution, atol=1e-6, rtol=0)
+        assert alloc.bound_violation <= 1e-12
+
+
+def test_strict_raises_with_the_wrench_error():
+    p = infeasible(1, seed=15)[0]
+    with pytest.raises(InfeasibleTorque, match="miss it by") as info:
+        OsqpAllocator(p.lo, p.hi, strict=True).solve(p.A, p.tau)
+    assert info.value.wrench_error == pytest.approx(p.wrench_error, rel=1e-7)
+
+
+@pytest.fixture(scope="module")
+def smooth_sequence():
+    robot = cdrr_pin.load_robot()
+    t = np.arange(0.0, 0.3, 1e-3)
+    qs = paper.PHI0 + 0.2 * np.sin(np.outer(t, [3.0, 5.0, 7.0]))
+    As = [robot.structure_matrix(q) for q in qs]
+    taus = [
+        robot.gravity(q) + 2.0 * np.sin(25.0 * ti + np.arange(3))
+        for q, ti in zip(qs, t, strict=True)
+    ]
+    return As, taus
+
+
+@pytest.mark.parametrize("cls", [OsqpAllocator, LambdaIntervalAllocator])
+def test_rate_limit_inactive_equals_unconstrained(cls, smooth_sequence):
+    As, taus = smooth_sequence
+    free = cls(1.0, 150.0)
+    limited = cls(1.0, 150.0, max_rate=1e6, dt=1e-3)
+    for A, tau in zip(As, taus, strict=True):
+        np.testing.assert_allclose(
+            limited.solve(A, tau).tensions, free.solve(A, tau).tensions, atol=1e-9, rtol=0
+        )
+
+
+@pytest.mark.parametrize("cls", [OsqpAllocator, LambdaIntervalAllocator])
+def test_rate_limit_is_respected_exactly(cls, smooth_sequence):
+    As, taus = smooth_sequence
+    step = 5.0 * 1e-3  # [N] max_rate·dt
+    free = cls(1.0, 150.0)
+    steps_free = np.abs(
+        np.diff([free.solve(A, t).tensions for A, t in zip(As, taus, strict=True)], axis=0)
+    )
+    assert steps_free.max() > 10 * step  # the limit really binds somewhere
+    limited = cls(1.0, 150.0, max_rate=5.0, dt=1e-3)
+    Fs = []
+    for A, tau in zip(As, taus, strict=True):
+        a = limited.solve(A, tau)
+        Fs.append(a.tensions)
+        assert a.bound_violation <= 1e-12
+        assert np.all(a.tensions >= 1.0 - 1e-12)
+    assert np.abs(np.diff(Fs, axis=0)).max() <= step + 1e-12
+    limited.reset()
+    assert limited.previous is None
+
+
+def test_rate_limited_solution_is_the_qp_optimum():
+    """Against brute force on the rate-limited box: the answer, not just the limit."""
+    p = RANDOM[3]
+    alloc = OsqpAllocator(p.lo, p.hi, max_rate=20.0, dt=0.01)
+    first = alloc.solve(p.A, p.tau).tensions
+    tau2 = p.tau + np.array([0.3, -0.2, 0.1])
+    lo = np.maximum(p.lo, first - 0.2)
+    hi = np.minimum(p.hi, first + 0.2)
+    ref = brute_force_qp(p.A, tau2, lo, hi)
+    a = alloc.solve(p.A, tau2)
+    if ref is None:
+        assert a.status == "infeasible"
+    else:
+        np.testing.assert_allclose(a.tensions, ref, atol=TOL_F, rtol=0)
+
+
+@pytest.mark.parametrize("reference", ["mid", "previous"])
+def test_reference_tracking(reference):
+    p = RANDOM[5]
+    h = np.ones(4)
+    c = np.full(4, 75.5)
+    alloc = OsqpAllocator(p.lo, p.hi, reference=reference)
+    interval = LambdaIntervalAllocator(p.lo, p.hi, reference=reference)
+    a, b = alloc.solve(p.A, p.tau), interval.solve(p.A, p.tau)
+    ref = brute_force_qp(p.A, p.tau, p.lo, p.hi, h, c)  # mid-range before the first call
+    np.testing.assert_allclose(a.tensions, ref, atol=TOL_F, rtol=0)
+    np.testing.assert_allclose(b.tensions, ref, atol=TOL_F, rtol=0)
+    tau2 = p.tau * 1.01
+    a2 = alloc.solve(p.A, tau2)
+    c2 = a.tensions if reference == "previous" else c
+    ref2 = brute_force_qp(p.A, tau2, p.lo, p.hi, h, c2)
+    np.testing.assert_allclose(a2.tensions, ref2, atol=TOL_F, rtol=0)
+
+
+def test_pinv_shows_negative_tensions_at_phi0():
+    robot = cdrr_pin.load_robot()
+    A, tau = robot.structure_matrix(paper.PHI0), robot.gravity(paper.PHI0)
+    a = PseudoInverseAllocator.for_robot(robot).solve(A, tau)
+    np.testing.assert_allclose(a.tensions, np.linalg.pinv(A) @ tau, atol=1e-12)
+    assert a.status == "unconstrained" and a.tensions.min() < 0 and not a.ok
+    assert a.margin < 0
+    b = LambdaIntervalAllocator.for_robot(robot).solve(A, tau)
+    assert b.ok and b.tensions.min() >= 1.0 - 1e-12
+
+
+def test_batch_matches_single_solves():
+    probs = RANDOM[:200]
+    A = np.stack([p.A for p in probs])
+    tau = np.stack([p.tau for p in probs])
+    batch = solve_batch(A, tau, 1.0, 150.0)
+    assert batch.feasible.all()
+    np.testing.assert_allclose(batch.tensions, np.stack([p.solution for p in probs]), atol=1e-8)
+    np.testing.assert_allclose(batch.margin, [p.width for p in probs], atol=1e-8)
+    bad = infeasible(20, seed=16)
+    b2 = solve_batch(np.stack([p.A for p in bad]), np.stack([p.tau for p in bad]), 1.0, 150.0)
+    assert not b2.feasible.any() and np.isfinite(b2.tensions).all()
+    # a general n×(n+1) size goes through the determinant path
+    rng = np.random.default_rng(17)
+    A2 = rng.standard_normal((50, 2, 3))
+    t2 = rng.standard_normal((50, 2))
+    b3 = solve_batch(A2, t2, 0.0, np.inf)
+    for k in np.flatnonzero(b3.feasible)[:10]:
+        ref = LambdaIntervalAllocator(0.0, np.inf).solve(A2[k], t2[k])
+        np.testing.assert_allclose(b3.tensions[k], ref.tensions, atol=1e-9)
+
+
+def test_interval_other_sizes_and_rank_deficiency():
+    rng = np.random.default_rng(18)
+    for _ in range(20):
+        A = rng.standard_normal((2, 3))
+        F = np.abs(rng.standard_normal(3)) + 1.0
+        tau = A @ F
+        a = LambdaIntervalAllocator(0.0, 100.0).solve(A, tau)
+        np.testing.assert_allclose(
+            a.tensions, brute_force_qp(A, tau, np.zeros(3), np.full(3, 100.0)), atol=1e-7
+        )
+    A = np.array([[1.0, 1.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, -1.0]])
+    a = LambdaIntervalAllocator(0.0, 10.0).solve(A, np.array([2.0, 2.0, 0.0]))
+    assert a.status == "fallback" and a.ok
+    np.testing.assert_allclose(a.tensions, [1.0, 1.0, 0.0, 0.0], atol=1e-9)
+
+
+def test_interval_refuses_other_redundancy():
+    with pytest.raises(UnsupportedRedundancy, match=r"exactly one redundant cable.*redundancy 2"):
+        LambdaIntervalAllocator(0.0, 1.0).solve(np.ones((3, 5)), np.zeros(3))
+
+
+def test_input_errors():
+    with pytest.raises(InvalidArgument, match="f_max must be >= f_min"):
+        OsqpAllocator(5.0, 1.0)
+    with pytest.raises(InvalidArgument, match="f_min must be finite and >= 0"):
+        OsqpAllocator(-1.0, 1.0)
+    with pytest.raises(InvalidArgument, match="needs the step dt"):
+        OsqpAllocator(0.0, 1.0, max_rate=3.0)
+    with pytest.raises(InvalidArgument, match="reference must be"):
+        OsqpAllocator(0.0, 1.0, reference="median")
+    alloc = OsqpAllocator(0.0, 10.0)
+    with pytest.raises(ShapeError, match="must have shape"):
+        alloc.solve(np.ones((3, 4)), np.ones(2))
+    with pytest.raises(NonFiniteError, match="tau"):
+        alloc.solve(np.ones((3, 4)), np.array([0.0, np.nan, 0.0]))
+    with pytest.raises(InvalidArgument, match=r"unknown allocator .simplex.*osqp, interval"):
+        make_allocator("simplex", 0.0, 1.0)
+    with pytest.raises(SolverNotFound, match=r"'nosuchqp' is not installed; installed.*osqp"):
+        QpsolversAllocator(0.0, 1.0, solver="nosuchqp")
+    with pytest.raises(InvalidArgument, match="does not take these options"):
+        make_allocator("pinv", 0.0, 1.0, max_rate=2.0)
+
+
+def test_make_allocator_names_and_for_robot():
+    robot = cdrr_pin.load_robot()
+    A, tau = robot.structure_matrix(paper.PHI0), robot.gravity(paper.PHI0)
+    f_min, f_max = robot.tension_bounds
+    results = {
+        name: make_allocator(name, f_min, f_max).solve(A, tau)
+        for name in ("osqp", "interval", "qpsolvers:osqp")
+    }
+    ref = brute_force_qp(A, tau, f_min, f_max)
+    for name, a in results.items():
+        assert a.status in ("optimal", "fallback", "inaccurate"), name
+        tol = TOL_F if name != "qpsolvers:osqp" else 1e-2
+        np.testing.assert_allclose(a.tensions, ref, atol=tol, rtol=0, err_msg=name)
+    assert isinstance(make_allocator("qpsolvers:osqp", 0, 1), QpsolversAllocator)
+    assert LambdaIntervalAllocator.for_robot(robot).solve(A, tau).margin > 0
+
+
+def test_osqp_public_api_path_matches_fast_path():
+    p = RANDOM[7]
+    fast = OsqpAllocator(p.lo, p.hi)
+    slow = OsqpAllocator(p.lo, p.hi)
+    fast.solve(p.A, p.tau)
+    slow.solve(p.A, p.tau)
+    slow._fast = False  # the path used when osqp's compiled object is not reachable
+    for q in RANDOM[7:20]:
+        np.testing.assert_allclose(
+            slow.solve(q.A, q.tau).tensions, fast.solve(q.A, q.tau).tensions, atol=TOL_F
+        )
