@@ -79,8 +79,18 @@ def null_and_particular_3x4(
     x3 = a1 * m02 - a0 * m12 - a2 * m01
     nrm = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2 + x3 * x3)
     fro2 = (
-        a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3 + b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
-        + e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3
+        a0 * a0
+        + a1 * a1
+        + a2 * a2
+        + a3 * a3
+        + b0 * b0
+        + b1 * b1
+        + b2 * b2
+        + b3 * b3
+        + e0 * e0
+        + e1 * e1
+        + e2 * e2
+        + e3 * e3
     )
     if not nrm > RANK_TOL * fro2 * math.sqrt(fro2):
         return None

@@ -29,6 +29,7 @@ active-set Newton method otherwise (warm-started with OSQP's multipliers), and t
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import numpy as np
@@ -199,9 +200,21 @@ class OsqpAllocator(Allocator):
         if status_ok:
             Fc = certify(A, tau, self._h, c, lo, hi, y[:n], CERTIFY_TOL * (1.0 + tau_norm))
             if Fc is not None:
-                margin = self._interval_margin(A, tau, lo, hi) if m == n + 1 else None
-                return make_allocation(
-                    A, tau, Fc, lo, hi, Status.OPTIMAL, "osqp", t0, iters, margin
+                if m == n + 1:
+                    margin = self._interval_margin(A, tau, lo, hi)
+                else:
+                    margin = float(min((Fc - lo).min(), (hi - Fc).min()))
+                r = A @ Fc - tau
+                return Allocation(
+                    tensions=Fc,
+                    status=Status.OPTIMAL,
+                    residual=math.sqrt(float(r @ r)),
+                    bound_violation=0.0,  # F(ν) is clipped to the box
+                    margin=margin,
+                    iterations=iters,
+                    solve_time=time.perf_counter() - t0,
+                    tau_norm=tau_norm,
+                    method="osqp",
                 )
             if not self.fallback:
                 F = np.clip(x, lo, hi)
@@ -209,17 +222,17 @@ class OsqpAllocator(Allocator):
         elif not self.fallback:
             F = np.clip(np.nan_to_num(x), lo, hi)
             return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, "osqp", t0, iters)
-        margin = None
+        fb_margin: float | None = None
         if m == n + 1:  # one redundant cable: the closed-form interval method (Eqs. 10-15)
             sol = null_and_particular_any(A, tau)
             if sol is not None:
-                Fl, margin = interval_tensions(
+                Fl, fb_margin = interval_tensions(
                     sol[0], sol[1], lo.tolist(), hi.tolist(), self._h.tolist(), c.tolist()
                 )
                 if Fl is not None:
                     F = np.array(Fl)
                     return make_allocation(
-                        A, tau, F, lo, hi, Status.FALLBACK, "interval", t0, iters, margin
+                        A, tau, F, lo, hi, Status.FALLBACK, "interval", t0, iters, fb_margin
                     )
         nu0 = y[:n] if status_ok and np.isfinite(y).all() else None
         F, feasible, method, it = exact_solve(A, tau, self._h, c, lo, hi, nu0, tol_res)
@@ -227,7 +240,7 @@ class OsqpAllocator(Allocator):
         # warm start the next call from the exact answer, not from OSQP's failed one
         if self._fast:
             self._raw.warm_start(F, np.zeros(n + m))
-        return make_allocation(A, tau, F, lo, hi, status, method, t0, iters + it, margin)
+        return make_allocation(A, tau, F, lo, hi, status, method, t0, iters + it, fb_margin)
 
     @staticmethod
     def _interval_margin(A: FloatArray, tau: FloatArray, lo: FloatArray, hi: FloatArray) -> float:
