@@ -16,13 +16,13 @@ Defaults and why
 - ``b0 = 1`` [1/rad²]: 2.5-50 times JᵀL_E J, so at a limit the weight takes over the joint:
   with Eq. 25 on the cross-body reach it holds φ1 at −37.9° for the −40° limit. A larger b0
   holds harder but stops the joint more abruptly on entering the last ρ (q̈_d of ~1000 rad/s²
-  with b0 = 1000, against ~30 rad/s² with b0 = 1) and, because Eq. 24 weighs motion both
+  with b0 = 1000, against ~60 rad/s² with b0 = 1) and, because Eq. 24 weighs motion both
   ways, also holds the joint when the task pulls it back (with b0 = 1000 the closed-loop hand
   never returns to the path; see ``one_sided``).
 - ``rho = 10°``: the weight acts in the last 10° of each range; 10° is well below half of
   every Table II range (70°, 100°, 75°) and the paper's motion stays ≥ 26.8° from the limits,
   so the weight is zero along it.
-- ``mode = "closed_loop"``: corrects the accumulated task error (hand within 1e-8 m of the
+- ``mode = "closed_loop"``: corrects the accumulated task error (hand within 1e-11 m of the
   paper's path, where Eq. 25 drifts by 4e-5 m); ``"incremental"`` is Eq. 25 as printed.
 - ``task_gain = 1000`` [1/s]: with the 1 ms step, each step corrects the whole accumulated
   error, i.e. the step solves for X_des(t_k) − X(q_{k−1}) (fraction min(1, task_gain · h)).
@@ -33,7 +33,7 @@ Defaults and why
   cubic spline through these knots, sampled at any step (0.1 ms for the simulation).
 - ``limit_guard = True``, ``guard_margin = 0.5°``, ``guard_gain = 20`` [1/s]: the weight alone
   does not make the limit win against a closed-loop correction (the accumulated error keeps
-  growing and eventually beats any b0: φ1 reaches −69° with b0 = 1 and −49° with b0 = 1000),
+  growing and eventually beats any b0: φ1 reaches −69° with b0 = 1 and −58° with b0 = 1000),
   so each step is the box-constrained QP
   min ‖J Δq − e‖²_{L_E} + Δqᵀ(L_A + L_S)Δq subject to the velocity damper
   −γ (q − (φ_min + m)) ≤ Δq ≤ γ (φ_max − m − q), γ = min(1, guard_gain · h). A joint then

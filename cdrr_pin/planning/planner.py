@@ -115,6 +115,7 @@ def plan_knots(
             reach = err + (x_des[k + 1] - x_des[k])
             hess[diag, diag] += 0.5 * float(reach @ (l_e * reach))
         grad = jt_le @ e
+        lo_k = hi_k = grad  # placeholders, set when guarded
         if guard:
             lo_k, hi_k = gamma * (g_lo - q), gamma * (g_hi - q)
         w = _weight(np.minimum(q - lower, upper - q), params.b0, rho) if jla else None
@@ -123,10 +124,12 @@ def plan_knots(
             if w is not None and w.any():
                 hess_k = hess.copy()
                 hess_k[diag, diag] += w
-            if guard:
-                dq, _ = solve_box_qp(hess_k, grad, lo_k, hi_k)
-            else:
-                dq = np.linalg.solve(hess_k, grad)
+            gain_k = np.linalg.solve(hess_k, jt_le)  # (H)^-1 J^T L_E, Eq. 24 [rad/m]
+            dq = gain_k @ e
+            free = True
+            if guard and ((dq < lo_k).any() or (dq > hi_k).any()):
+                dq, active = solve_box_qp(hess_k, grad, lo_k, hi_k)
+                free = not active.any()
             if w is None or not params.one_sided or not w.any():
                 break
             # Release the weight of joints that this step moves away from their nearer limit.
@@ -135,6 +138,17 @@ def plan_knots(
             if not release.any():
                 break
             w = np.where(release, 0.0, w)
+        if closed and kappa == 1.0:
+            # Corrector (closed loop): one more Gauss-Newton step of the same weighted problem,
+            # so that X(q_k) = X_des(t_k) to second order. Without it the error jumps from 0 at
+            # t_0 to the per-step linearisation error (~1e-9 m) at t_1, a kink that shows in
+            # the spline's q̈ at the start.
+            pin.forwardKinematics(model, data, q + dq)
+            resid = x_des[k + 1] - pin.updateFramePlacement(model, data, fid).translation
+            dq_c = dq + gain_k @ resid
+            if guard and (not free or (dq_c < lo_k).any() or (dq_c > hi_k).any()):
+                dq_c, _ = solve_box_qp(hess_k, grad + jt_le @ resid, lo_k, hi_k)
+            dq = dq_c
         peak = float(np.abs(dq).max())
         if peak > step_cap:  # scale (keeps the direction, and the box: 0 is feasible)
             dq = dq * (step_cap / peak)
