@@ -18,8 +18,9 @@ Handler = Callable[[argparse.Namespace], int]
 
 
 def _fmt(a: np.ndarray, digits: int = 4) -> str:
-    return np.array2string(np.asarray(a), precision=digits, suppress_small=True,
-                           floatmode="fixed", max_line_width=100)
+    return np.array2string(
+        np.asarray(a), precision=digits, suppress_small=True, floatmode="fixed", max_line_width=100
+    )
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -49,8 +50,10 @@ def _cmd_cables(args: argparse.Namespace) -> int:
     f_min, f_max = robot.tension_bounds
     print(f"cable set: {robot.cables.source}")
     print(f"q = {_fmt(np.rad2deg(q), 2)} deg")
-    print(f"{'cable':<10} {'anchor [m]':<28} {'frame':<12} {'length [m]':>10} "
-          f"{'f_min [N]':>9} {'f_max [N]':>9}")
+    print(
+        f"{'cable':<10} {'anchor [m]':<28} {'frame':<12} {'length [m]':>10} "
+        f"{'f_min [N]':>9} {'f_max [N]':>9}"
+    )
     for c, length, lo, hi in zip(robot.cables, lengths, f_min, f_max):
         anchor = "(" + ", ".join(f"{x:+.3f}" for x in c.anchor) + ")"
         print(f"{c.name:<10} {anchor:<28} {c.frame:<12} {length:>10.4f} {lo:>9.1f} {hi:>9.1f}")
@@ -76,10 +79,20 @@ def _build_parser() -> argparse.ArgumentParser:
 
     def robot_args(p: argparse.ArgumentParser) -> None:
         p.add_argument("--urdf", default=None, help="URDF file (default: the paper's arm)")
-        p.add_argument("--cables", dest="cables_file", default=None,
-                       help="cable set TOML (default: the paper's 4 cables)")
-        p.add_argument("--q", nargs="+", type=float, default=None, metavar="DEG",
-                       help="configuration in degrees (default: the paper's phi0)")
+        p.add_argument(
+            "--cables",
+            dest="cables_file",
+            default=None,
+            help="cable set TOML (default: the paper's 4 cables)",
+        )
+        p.add_argument(
+            "--q",
+            nargs="+",
+            type=float,
+            default=None,
+            metavar="DEG",
+            help="configuration in degrees (default: the paper's phi0)",
+        )
 
     p = sub.add_parser("demo", help="print M, G and the hand position at phi0")
     robot_args(p)
@@ -91,7 +104,7 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _register_later_commands(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def _register_later_commands(sub: argparse._SubParsersAction) -> None:
     """Commands whose modules sit on top of the simulation (imported lazily)."""
     try:
         from cdrr_pin.scenario.cli import register

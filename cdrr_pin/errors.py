@@ -8,7 +8,7 @@ that code written against the built-ins keeps working.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 
 
 class CdrrError(Exception):
@@ -61,7 +61,7 @@ class InvalidArgument(CdrrError, ValueError):
 class ShapeError(InvalidArgument):
     """An array argument has the wrong shape."""
 
-    def __init__(self, name: str, expected: Sequence[int] | str, got: object) -> None:
+    def __init__(self, name: str, expected: object, got: object) -> None:
         self.name = name
         self.expected = expected
         self.got = got
@@ -83,8 +83,9 @@ class NonFiniteError(InvalidArgument):
 class CableSetError(CdrrError, ValueError):
     """A cable set file or definition is invalid; the message names the cable and field."""
 
-    def __init__(self, source: object, problem: str, cable: str | None = None,
-                 field: str | None = None) -> None:
+    def __init__(
+        self, source: object, problem: str, cable: str | None = None, field: str | None = None
+    ) -> None:
         self.source = str(source)
         self.cable = cable
         self.field = field
@@ -142,8 +143,9 @@ class UnstableTimeStep(SimulationError, ValueError):
 class SimulationDiverged(SimulationError):
     """The state became non-finite; the message names the time and the step."""
 
-    def __init__(self, message: str, step: int, time: float,
-                 partial_path: str | None = None) -> None:
+    def __init__(
+        self, message: str, step: int, time: float, partial_path: str | None = None
+    ) -> None:
         self.step = step
         self.time = time
         self.partial_path = partial_path

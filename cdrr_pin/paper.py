@@ -79,9 +79,18 @@ def _mass_terms(p2: float, p3: float, *, printed: bool) -> FloatArray:
     # A2. ERRATUM: printed `l_a^2 m_h cos(2phi2 + 2phi3)/8`; corrected `l_f^2 m_h cos(...)/8`.
     l_in_a2 = la if printed else lf
     m11 = (
-        i2 / 2 + i3 / 2 + i3 * c23 / 2 + la**2 * mf / 8 + la**2 * mh / 2 + lf**2 * mh / 8
-        + i2 * c2 / 2 + la**2 * mf * c2 / 8 + la**2 * mh * c2 / 2 + l_in_a2**2 * mh * c23 / 8
-        + la * lf * mh * c3 / 2 + la * lf * mh * c223 / 2
+        i2 / 2
+        + i3 / 2
+        + i3 * c23 / 2
+        + la**2 * mf / 8
+        + la**2 * mh / 2
+        + lf**2 * mh / 8
+        + i2 * c2 / 2
+        + la**2 * mf * c2 / 8
+        + la**2 * mh * c2 / 2
+        + l_in_a2**2 * mh * c23 / 8
+        + la * lf * mh * c3 / 2
+        + la * lf * mh * c223 / 2
     )
     # A6
     m22 = i2 + i3 + la**2 * mf / 4 + la**2 * mh + lf**2 * mh / 4 + la * lf * mh * c3
@@ -121,29 +130,47 @@ def _coriolis_terms(q: ArrayLike, v: ArrayLike, *, printed: bool) -> FloatArray:
     # A12. ERRATUM: the second product is printed `-dphi1 dphi2 (...)`; it is `-dphi1 dphi3 (...)`.
     second = d2 if printed else d3
     b1 = -d1 * d2 * (
-        i3 * s23 + i2 * s2 + lf**2 * mh * s23 / 4 + la**2 * mf * s2 / 4 + la**2 * mh * s2
+        i3 * s23
+        + i2 * s2
+        + lf**2 * mh * s23 / 4
+        + la**2 * mf * s2 / 4
+        + la**2 * mh * s2
         + la * lf * mh * s223
     ) - d1 * second * (
         i3 * s23 + lf**2 * mh * s23 / 4 + la * lf * mh * s3 / 2 + la * lf * mh * s223 / 2
     )
     # A13 (correct as printed)
     b2 = (
-        i2 * d1**2 * s2 / 2 + i3 * d1**2 * s23 / 2 + d1**2 * la**2 * mf * s2 / 8
-        + d1**2 * la**2 * mh * s2 / 2 + d1**2 * lf**2 * mh * s23 / 8
-        - la * lf * mh * d3**2 * s3 / 2 + la * lf * mh * d1**2 * s223 / 2
+        i2 * d1**2 * s2 / 2
+        + i3 * d1**2 * s23 / 2
+        + d1**2 * la**2 * mf * s2 / 8
+        + d1**2 * la**2 * mh * s2 / 2
+        + d1**2 * lf**2 * mh * s23 / 8
+        - la * lf * mh * d3**2 * s3 / 2
+        + la * lf * mh * d1**2 * s223 / 2
         - la * lf * mh * d2 * d3 * s3
     )
     # A14. ERRATUM: dphi1^2 multiplies all four terms of the first bracket; printed, it
     # multiplies only the last of them (`l_a l_f m_h dphi1^2 sin(2phi2 + phi3)/4`).
     if printed:
         b3 = (
-            i3 * s23 / 2 + lf**2 * mh * s23 / 8 + la * lf * mh * s3 / 4
-            + la * lf * mh * d1**2 * s223 / 4 + d2**2 * la * lf * mh * s3 / 2
+            i3 * s23 / 2
+            + lf**2 * mh * s23 / 8
+            + la * lf * mh * s3 / 4
+            + la * lf * mh * d1**2 * s223 / 4
+            + d2**2 * la * lf * mh * s3 / 2
         )
     else:
-        b3 = d1**2 * (
-            i3 * s23 / 2 + lf**2 * mh * s23 / 8 + la * lf * mh * s3 / 4 + la * lf * mh * s223 / 4
-        ) + d2**2 * la * lf * mh * s3 / 2
+        b3 = (
+            d1**2
+            * (
+                i3 * s23 / 2
+                + lf**2 * mh * s23 / 8
+                + la * lf * mh * s3 / 4
+                + la * lf * mh * s223 / 4
+            )
+            + d2**2 * la * lf * mh * s3 / 2
+        )
     return np.array([b1, b2, b3])
 
 
@@ -199,12 +226,18 @@ def G(q: ArrayLike) -> FloatArray:
     """Gravity torque G(q) of Eq. 5, Eqs. A15-A18 (correct as printed), g = 9.81 m/s² [N·m]."""
     p1, p2, p3 = _q(q)
     g, la, lf, mf, mh = GRAVITY, L_A, L_F, M_F, M_H
-    g1 = -g * math.sin(p1) * (
-        la * mf * math.cos(p2) + 2 * la * mh * math.cos(p2) + lf * mh * math.cos(p2 + p3)
-    ) / 2
-    g2 = -g * math.cos(p1) * (
-        la * mf * math.sin(p2) + 2 * la * mh * math.sin(p2) + lf * mh * math.sin(p2 + p3)
-    ) / 2
+    g1 = (
+        -g
+        * math.sin(p1)
+        * (la * mf * math.cos(p2) + 2 * la * mh * math.cos(p2) + lf * mh * math.cos(p2 + p3))
+        / 2
+    )
+    g2 = (
+        -g
+        * math.cos(p1)
+        * (la * mf * math.sin(p2) + 2 * la * mh * math.sin(p2) + lf * mh * math.sin(p2 + p3))
+        / 2
+    )
     g3 = -g * lf * mh * math.sin(p2 + p3) * math.cos(p1) / 2
     return np.array([g1, g2, g3])
 

@@ -11,7 +11,11 @@ from cdrr_pin.model.resources import example_robot_data_file
 
 ROBOTS = Path(__file__).parent / "robots"
 HUMAN_ARM_JOINTS = (
-    "right_shoulder_Z", "right_shoulder_X", "right_shoulder_Y", "right_elbow_Z", "right_elbow_Y",
+    "right_shoulder_Z",
+    "right_shoulder_X",
+    "right_shoulder_Y",
+    "right_elbow_Z",
+    "right_elbow_Y",
 )
 
 

@@ -9,6 +9,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from allocation_problems import (
+    Problem,
+    brute_force_qp,
+    ill_conditioned,
+    infeasible,
+    kkt_residual,
+    multi_redundant,
+    random_feasible,
+    robot_problems,
+)
 
 import cdrr_pin
 from cdrr_pin import paper
@@ -29,16 +39,6 @@ from cdrr_pin.errors import (
     ShapeError,
     SolverNotFound,
     UnsupportedRedundancy,
-)
-from tests.allocation_problems import (
-    Problem,
-    brute_force_qp,
-    ill_conditioned,
-    infeasible,
-    kkt_residual,
-    multi_redundant,
-    random_feasible,
-    robot_problems,
 )
 
 TOL_F = 1e-6  # [N]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import sys
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -14,7 +15,7 @@ from cdrr_pin import errors, paper
 from cdrr_pin.cables import Cable, CableSet, load_cable_set, wrench_closure
 from cdrr_pin.model import resources
 
-from .conftest import ROBOTS
+ROBOTS = Path(__file__).parent / "robots"
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -29,8 +30,9 @@ def _configs(robot, seed, n):
     lo = np.where(np.isfinite(robot.lower_limits), robot.lower_limits, -np.pi)
     hi = np.where(np.isfinite(robot.upper_limits), robot.upper_limits, np.pi)
     for _ in range(n):
-        yield rng.uniform(np.maximum(lo, -np.pi), np.minimum(hi, 2 * np.pi)), rng.normal(
-            0, 1, robot.nv
+        yield (
+            rng.uniform(np.maximum(lo, -np.pi), np.minimum(hi, 2 * np.pi)),
+            rng.normal(0, 1, robot.nv),
         )
 
 
@@ -41,10 +43,12 @@ def test_structure_matrix_is_minus_length_gradient(fixture, request):
     worst_a = worst_rate = 0.0
     for q, v in _configs(robot, 10, 200):
         a = robot.structure_matrix(q)
-        grad = np.column_stack([
-            (robot.cable_lengths(q + h * e) - robot.cable_lengths(q - h * e)) / (2 * h)
-            for e in np.eye(robot.nq)
-        ])  # dL/dq, (m, nq)
+        grad = np.column_stack(
+            [
+                (robot.cable_lengths(q + h * e) - robot.cable_lengths(q - h * e)) / (2 * h)
+                for e in np.eye(robot.nq)
+            ]
+        )  # dL/dq, (m, nq)
         worst_a = max(worst_a, np.abs(a + grad.T).max())
         worst_rate = max(worst_rate, np.abs(robot.cable_length_rates(q, v) - grad @ v).max())
     assert a.shape == (robot.nv, robot.ncables)
@@ -96,16 +100,19 @@ def test_kinematics_is_one_consistent_pass(paper_robot):
 
 def test_paper_structure_matrix_at_phi0_matches_design_notes(paper_robot):
     # DESIGN.md §2 lists A(phi0) and xi(phi0) for this geometry (computed there independently).
-    expected = np.array([
-        [0.0027, 0.1217, -0.0460, -0.0605],
-        [0.0980, -0.1168, -0.3602, 0.2952],
-        [0.0, 0.0, -0.1757, 0.3321],
-    ])
+    expected = np.array(
+        [
+            [0.0027, 0.1217, -0.0460, -0.0605],
+            [0.0980, -0.1168, -0.3602, 0.2952],
+            [0.0, 0.0, -0.1757, 0.3321],
+        ]
+    )
     np.testing.assert_allclose(paper_robot.structure_matrix(paper.PHI0), expected, atol=6e-5)
     report = wrench_closure(paper_robot.structure_matrix(paper.PHI0))
     xi = report.null_space[:, 0]
-    np.testing.assert_allclose(xi / xi[0], np.array([0.909, 0.190, 0.328, 0.173]) / 0.909,
-                               atol=2e-3)
+    np.testing.assert_allclose(
+        xi / xi[0], np.array([0.909, 0.190, 0.328, 0.173]) / 0.909, atol=2e-3
+    )
 
 
 def _box_around_phi0(half_width_deg: float, n: int):
@@ -134,6 +141,7 @@ def test_closure_margin_with_two_redundant_cables():
     a = robot.structure_matrix(paper.PHI0)
     report = wrench_closure(a)
     assert report.redundancy == 2 and report.wrench_closed
+
     def circle_search(angles):
         values = (report.null_space @ np.vstack([np.cos(angles), np.sin(angles)])).min(axis=0)
         return values.max(), angles[values.argmax()]
@@ -165,10 +173,12 @@ def test_closure_detects_a_one_sided_set():
 
 
 def test_fewer_cables_than_dof_loads_but_is_not_closed():
-    cables = CableSet((
-        Cable("a", (0.4, 0.06, 0.3), "cable3"),
-        Cable("b", (1.05, 0.53, -0.77), "cable4"),
-    ))
+    cables = CableSet(
+        (
+            Cable("a", (0.4, 0.06, 0.3), "cable3"),
+            Cable("b", (1.05, 0.53, -0.77), "cable4"),
+        )
+    )
     robot = cdrr_pin.load_robot(resources.paper_urdf(), cables)
     report = wrench_closure(robot.structure_matrix(paper.PHI0))
     assert robot.ncables == 2
@@ -215,23 +225,38 @@ def test_good_file_loads(tmp_path):
     ("old", "new", "pattern"),
     [
         ("anchor = [0.4, 0.06, 0.3]", "anchor = [0.4, 0.06]", r"cable 'c1', field 'anchor'"),
-        ("anchor = [0.4, 0.06, 0.3]", "anchor = [nan, 0.06, 0.3]",
-         r"cable 'c1', field 'anchor': must be finite"),
-        ('frame = "cable3"', 'frame = "cable3"\nf_min = 200.0',
-         r"cable 'c1', field 'f_min': f_min = 200 N is larger than f_max = 150 N"),
-        ('frame = "cable3"', 'frame = "cable3"\nf_min = -1.0',
-         r"cable 'c1', field 'f_min': must be >= 0"),
-        ('frame = "cable3"', 'frame = "cable3"\nf_max = inf',
-         r"cable 'c1', field 'f_max': must be finite"),
+        (
+            "anchor = [0.4, 0.06, 0.3]",
+            "anchor = [nan, 0.06, 0.3]",
+            r"cable 'c1', field 'anchor': must be finite",
+        ),
+        (
+            'frame = "cable3"',
+            'frame = "cable3"\nf_min = 200.0',
+            r"cable 'c1', field 'f_min': f_min = 200 N is larger than f_max = 150 N",
+        ),
+        (
+            'frame = "cable3"',
+            'frame = "cable3"\nf_min = -1.0',
+            r"cable 'c1', field 'f_min': must be >= 0",
+        ),
+        (
+            'frame = "cable3"',
+            'frame = "cable3"\nf_max = inf',
+            r"cable 'c1', field 'f_max': must be finite",
+        ),
         ('name = "c2"', 'name = "c1"', r"cable 'c1', field 'name': duplicate cable name"),
-        ('frame = "cable3"', 'frame = "cable3"\ncolour = "red"',
-         r"cable 'c1', field 'colour': unknown field"),
+        (
+            'frame = "cable3"',
+            'frame = "cable3"\ncolour = "red"',
+            r"cable 'c1', field 'colour': unknown field",
+        ),
         ('name = "c1"\n', "", r"cable '#1', field 'name': missing required field"),
-        ('anchor = [0.4, 0.06, 0.3]\n', "", r"cable 'c1', field 'anchor': missing required"),
-        ('f_min = 1.0\n', "", r"cable 'c1', field 'f_min': missing required field"),
-        ('f_max = 150.0', 'f_max = 150.0\nf_typo = 1', r"unknown key.*'f_typo'.*\[defaults\]"),
+        ("anchor = [0.4, 0.06, 0.3]\n", "", r"cable 'c1', field 'anchor': missing required"),
+        ("f_min = 1.0\n", "", r"cable 'c1', field 'f_min': missing required field"),
+        ("f_max = 150.0", "f_max = 150.0\nf_typo = 1", r"unknown key.*'f_typo'.*\[defaults\]"),
         ("[[cable]]", "[[cables]]", r"unknown top-level key.*'cables'"),
-        ('frame = "cable3"', 'frame = 3', r"cable 'c1', field 'frame': must be a frame name"),
+        ('frame = "cable3"', "frame = 3", r"cable 'c1', field 'frame': must be a frame name"),
     ],
 )
 def test_bad_cable_files(tmp_path, old, new, pattern):

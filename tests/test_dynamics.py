@@ -64,20 +64,22 @@ def test_hand_position_and_jacobian(paper_robot):
     for q, _, _, _ in _samples(4, 200):
         assert np.abs(paper_robot.hand_position(q) - paper.hand_position(q)).max() <= 1e-12
         jac = paper_robot.hand_jacobian(q)
-        fd = np.column_stack([
-            (paper.hand_position(q + h * e) - paper.hand_position(q - h * e)) / (2 * h)
-            for e in np.eye(3)
-        ])
+        fd = np.column_stack(
+            [
+                (paper.hand_position(q + h * e) - paper.hand_position(q - h * e)) / (2 * h)
+                for e in np.eye(3)
+            ]
+        )
         assert jac.shape == (3, 3)
         assert np.abs(jac - fd).max() <= 1e-7
 
 
 def test_values_at_phi0_match_the_design_notes(paper_robot):
     # DESIGN.md §1 gives these (computed there from the convention, independently of this code).
-    np.testing.assert_allclose(paper_robot.hand_position(paper.PHI0), [0.528, 0.025, -0.144],
-                               atol=1e-3)
-    np.testing.assert_allclose(paper_robot.gravity(paper.PHI0), [-0.700, -3.329, -0.856],
-                               atol=1e-3)
+    np.testing.assert_allclose(
+        paper_robot.hand_position(paper.PHI0), [0.528, 0.025, -0.144], atol=1e-3
+    )
+    np.testing.assert_allclose(paper_robot.gravity(paper.PHI0), [-0.700, -3.329, -0.856], atol=1e-3)
 
 
 @pytest.mark.parametrize(
@@ -87,13 +89,15 @@ def test_values_at_phi0_match_the_design_notes(paper_robot):
         ("A12/A14 (B)", paper.B_printed, paper.B),
     ],
 )
-def test_printed_appendix_misprints_disagree_with_the_lagrangian(paper_robot, equation, printed,
-                                                                 corrected):
+def test_printed_appendix_misprints_disagree_with_the_lagrangian(
+    paper_robot, equation, printed, corrected
+):
     rng = np.random.default_rng(5)
     for _ in range(20):
         q, v = rng.uniform(-3, 3, 3), rng.normal(0, 2, 3)
         lagrangian = (
-            paper_robot.mass_matrix(q) if equation.endswith("(M)")
+            paper_robot.mass_matrix(q)
+            if equation.endswith("(M)")
             else paper_robot.coriolis_matrix(q, v) @ v
         )
         assert np.abs(corrected(q, v) - lagrangian).max() <= 1e-10
@@ -121,15 +125,15 @@ def test_mass_scale_copy(paper_robot):
     rng = np.random.default_rng(6)
     for _ in range(50):
         q = rng.uniform(-3, 3, 3)
-        np.testing.assert_allclose(scaled.mass_matrix(q), 1.1 * paper.M(q), rtol=1e-12,
-                                   atol=1e-15)
+        np.testing.assert_allclose(scaled.mass_matrix(q), 1.1 * paper.M(q), rtol=1e-12, atol=1e-15)
         np.testing.assert_allclose(scaled.gravity(q), 1.1 * paper.G(q), rtol=1e-12, atol=1e-15)
         # The original is untouched.
         np.testing.assert_allclose(paper_robot.mass_matrix(q), paper.M(q), atol=1e-12)
     assert scaled.model is not paper_robot.model
     assert scaled.ncables == paper_robot.ncables
-    np.testing.assert_allclose(scaled.structure_matrix(paper.PHI0),
-                               paper_robot.structure_matrix(paper.PHI0))
+    np.testing.assert_allclose(
+        scaled.structure_matrix(paper.PHI0), paper_robot.structure_matrix(paper.PHI0)
+    )
 
 
 def test_urdf_limits_are_table_ii(paper_robot):

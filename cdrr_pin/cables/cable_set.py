@@ -122,13 +122,17 @@ class CableSet:
             f_max = _tension(self.source, c.name, "f_max", c.f_max)
             if f_min < 0.0:
                 raise CableSetError(
-                    self.source, f"must be >= 0 (cables only pull), got {f_min:g} N", c.name,
+                    self.source,
+                    f"must be >= 0 (cables only pull), got {f_min:g} N",
+                    c.name,
                     "f_min",
                 )
             if f_min > f_max:
                 raise CableSetError(
-                    self.source, f"f_min = {f_min:g} N is larger than f_max = {f_max:g} N",
-                    c.name, "f_min",
+                    self.source,
+                    f"f_min = {f_min:g} N is larger than f_max = {f_max:g} N",
+                    c.name,
+                    "f_min",
                 )
         if not self.cables:
             raise CableSetError(self.source, "no cable defined (add [[cable]] tables)")
@@ -183,7 +187,8 @@ class CableSet:
         bad = set(defaults_raw) - _DEFAULT_KEYS
         if bad:
             raise CableSetError(
-                source, f"unknown key(s) {sorted(bad)} in [defaults]; expected f_min, f_max",
+                source,
+                f"unknown key(s) {sorted(bad)} in [defaults]; expected f_min, f_max",
                 field="defaults",
             )
         defaults = {k: _tension(source, None, k, v) for k, v in defaults_raw.items()}
@@ -199,7 +204,9 @@ class CableSet:
             unknown = set(entry) - _CABLE_KEYS
             if unknown:
                 raise CableSetError(
-                    source, f"unknown field; expected one of {sorted(_CABLE_KEYS)}", label,
+                    source,
+                    f"unknown field; expected one of {sorted(_CABLE_KEYS)}",
+                    label,
                     sorted(unknown)[0],
                 )
             for key in _REQUIRED_KEYS:
@@ -208,7 +215,9 @@ class CableSet:
             for key in ("f_min", "f_max"):
                 if key not in entry and key not in defaults:
                     raise CableSetError(
-                        source, "missing required field (give it here or in [defaults])", label,
+                        source,
+                        "missing required field (give it here or in [defaults])",
+                        label,
                         key,
                     )
             if not isinstance(entry["name"], str):
@@ -221,8 +230,12 @@ class CableSet:
                     anchor=_point(source, label, "anchor", entry["anchor"]),
                     frame=entry["frame"],
                     offset=_point(source, label, "offset", entry.get("offset", (0.0, 0.0, 0.0))),
-                    f_min=_tension(source, label, "f_min", entry.get("f_min", defaults.get("f_min"))),
-                    f_max=_tension(source, label, "f_max", entry.get("f_max", defaults.get("f_max"))),
+                    f_min=_tension(
+                        source, label, "f_min", entry.get("f_min", defaults.get("f_min"))
+                    ),
+                    f_max=_tension(
+                        source, label, "f_max", entry.get("f_max", defaults.get("f_max"))
+                    ),
                 )
             )
         description = data.get("description", "")

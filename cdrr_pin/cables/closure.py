@@ -115,7 +115,7 @@ def wrench_closure(a: ArrayLike) -> ClosureReport:
     """
     mat = as_matrix("A", a, (None, None))
     n, m = mat.shape
-    u, s, vt = np.linalg.svd(mat)
+    _, s, vt = np.linalg.svd(mat)
     tol = RANK_TOL * (s[0] if s.size else 1.0)
     rank = int((s > tol).sum())
     null = vt[rank:].T.copy()  # (m, m - rank)
@@ -124,7 +124,7 @@ def wrench_closure(a: ArrayLike) -> ClosureReport:
     sigma_min = float(s[-1]) if s.size == min(n, m) and rank == min(n, m) else 0.0
     cond = float(s[0] / s[-1]) if sigma_min > 0 else float("inf")
     if rank < n or m <= n:
-        margin, vec = (_margin(null) if null.shape[1] else (0.0, None))
+        margin, vec = _margin(null) if null.shape[1] else (0.0, None)
         margin = min(margin, 0.0) if rank < n else margin
         if m <= n:
             margin, vec = min(margin, 0.0), None

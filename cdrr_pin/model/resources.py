@@ -12,8 +12,15 @@ PAPER_CABLES_NAME = "upper_limb_3dof.cables.toml"
 
 
 def shipped_file(name: str) -> Path:
-    """Path of a file shipped in the package's ``robots`` data (the top-level ``urdf/``)."""
-    return Path(str(resources.files("cdrr_pin.robots").joinpath(name)))
+    """Path of a file shipped in the package's ``robots`` data (the top-level ``urdf/``).
+
+    Installed (editable or not), the files are the package ``cdrr_pin.robots``; imported from a
+    source checkout without installing, they are read from the checkout's ``urdf/`` folder.
+    """
+    try:
+        return Path(str(resources.files("cdrr_pin.robots").joinpath(name)))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parents[2] / "urdf" / name
 
 
 def paper_urdf() -> Path:
@@ -41,11 +48,11 @@ def example_robot_data_file(relative: str) -> Path:
     try:
         dist = metadata.distribution("example-robot-data")
     except metadata.PackageNotFoundError:
-        raise UrdfNotFound(relative, "example-robot-data is not installed "
-                           "(pip install example-robot-data)") from None
+        raise UrdfNotFound(
+            relative, "example-robot-data is not installed (pip install example-robot-data)"
+        ) from None
     suffix = "share/example-robot-data/robots/" + relative.lstrip("/")
     for f in dist.files or ():
         if str(f).replace("\\", "/").endswith(suffix):
             return Path(str(dist.locate_file(f)))
-    raise UrdfNotFound(relative, "not shipped by the installed example-robot-data "
-                       f"{dist.version}")
+    raise UrdfNotFound(relative, f"not shipped by the installed example-robot-data {dist.version}")

@@ -49,7 +49,9 @@ def load_pinocchio_model(urdf: str | os.PathLike[str]) -> pin.Model:
         return pin.buildModelFromUrdf(str(path))
     except (RuntimeError, ValueError) as exc:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise MalformedUrdf(path, f"malformed URDF, Pinocchio could not parse it: {first}") from None
+        raise MalformedUrdf(
+            path, f"malformed URDF, Pinocchio could not parse it: {first}"
+        ) from None
 
 
 class CableRobot:
@@ -123,7 +125,7 @@ class CableRobot:
         return np.triu(m) + np.triu(m, 1).T
 
     def coriolis_matrix(self, q: ArrayLike, v: ArrayLike) -> FloatArray:
-        """Coriolis matrix C(q, v): C v is the Coriolis/centrifugal torque, Ṁ − 2C is skew [N·m·s]."""
+        """Coriolis matrix C(q, v) [N·m·s]: C v is the Coriolis/centrifugal torque, Ṁ − 2C skew."""
         return np.array(pin.computeCoriolisMatrix(self.model, self.data, self._q(q), self._v(v)))
 
     def gravity(self, q: ArrayLike) -> FloatArray:
@@ -132,23 +134,17 @@ class CableRobot:
 
     def inverse_dynamics(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> FloatArray:
         """τ = M(q) a + C(q, v) v + G(q) by RNEA [N·m]."""
-        return np.array(
-            pin.rnea(self.model, self.data, self._q(q), self._v(v), self._v(a, "a"))
-        )
+        return np.array(pin.rnea(self.model, self.data, self._q(q), self._v(v), self._v(a, "a")))
 
     def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> FloatArray:
         """q̈ = M(q)⁻¹ (τ − C(q, v) v − G(q)) by ABA [rad/s²]."""
-        return np.array(
-            pin.aba(self.model, self.data, self._q(q), self._v(v), self._v(tau, "tau"))
-        )
+        return np.array(pin.aba(self.model, self.data, self._q(q), self._v(v), self._v(tau, "tau")))
 
     # --- task kinematics ---------------------------------------------------------------------
     def hand_position(self, q: ArrayLike) -> FloatArray:
         """Position of the hand frame in the world (base) frame [m]."""
         pin.forwardKinematics(self.model, self.data, self._q(q))
-        return np.array(
-            pin.updateFramePlacement(self.model, self.data, self._hand_id).translation
-        )
+        return np.array(pin.updateFramePlacement(self.model, self.data, self._hand_id).translation)
 
     def hand_jacobian(self, q: ArrayLike) -> FloatArray:
         """Translational Jacobian of the hand frame, world-aligned axes (3×nv) [m/rad]."""
@@ -208,7 +204,7 @@ class CableRobot:
 
     # --- copies --------------------------------------------------------------------------------
     def with_mass_scale(self, scale: float) -> CableRobot:
-        """An independent copy whose link masses and rotational inertias are multiplied by ``scale``.
+        """An independent copy with link masses and rotational inertias multiplied by ``scale``.
 
         The centres of mass stay in place, so M(q) and G(q) scale by exactly ``scale`` (the
         paper's 1.1× mass uncertainty). The original robot is left untouched.
@@ -234,8 +230,12 @@ class CableRobot:
         return f"CableRobot({self.source!r}, nq={self.nq}, cables={nc}, hand={self.hand_frame!r})"
 
 
-def reduce_model(model: pin.Model, joints: Sequence[str], source: str = "the model",
-                 reference: ArrayLike | None = None) -> pin.Model:
+def reduce_model(
+    model: pin.Model,
+    joints: Sequence[str],
+    source: str = "the model",
+    reference: ArrayLike | None = None,
+) -> pin.Model:
     """Keep only ``joints`` of ``model``; lock every other joint at ``reference`` (default neutral).
 
     Raises:
@@ -249,8 +249,7 @@ def reduce_model(model: pin.Model, joints: Sequence[str], source: str = "the mod
         )
     keep = set(joints)
     lock = [model.getJointId(n) for n in names[1:] if n not in keep]
-    q_ref = pin.neutral(model) if reference is None else as_vector("reference", reference,
-                                                                    model.nq)
+    q_ref = pin.neutral(model) if reference is None else as_vector("reference", reference, model.nq)
     return pin.buildReducedModel(model, lock, q_ref)
 
 

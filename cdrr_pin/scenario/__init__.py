@@ -1,1 +1,1 @@
-"""Scenarios: one TOML file with every parameter of a study, its runner and the paper's reproduction."""
+"""Scenarios: one TOML file with every parameter of a study, its runner, the paper's study."""

@@ -12,11 +12,17 @@ from cdrr_pin.plotting._io import atomic_write_text
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from cdrr_pin.scenario.reproduce import QUICK_DURATION, reproduce
 
-    duration = args.duration if args.duration is not None else (
-        QUICK_DURATION if args.quick else None)
-    reproduce(out=args.out, allocator=args.allocator, duration=duration,
-              sensitivity=not (args.no_sensitivity or args.quick),
-              figures=not args.no_figures, workers=args.workers)
+    duration = (
+        args.duration if args.duration is not None else (QUICK_DURATION if args.quick else None)
+    )
+    reproduce(
+        out=args.out,
+        allocator=args.allocator,
+        duration=duration,
+        sensitivity=not (args.no_sensitivity or args.quick),
+        figures=not args.no_figures,
+        workers=args.workers,
+    )
     return 0
 
 
@@ -31,27 +37,42 @@ def _cmd_run(args: argparse.Namespace) -> int:
         s.case(n)  # unknown names fail before anything runs
     out = Path(args.out)
     check_output_dir(out)
-    results = run_cases(s, names, out_dir=str(out), allocator=args.allocator,
-                        duration=args.duration, workers=args.workers,
-                        progress=Progress(names, label=s.name))
-    metrics = {n: {**r.metrics, "npz": Path(r.npz).name if r.npz else None}
-               for n, r in results.items()}
+    results = run_cases(
+        s,
+        names,
+        out_dir=str(out),
+        allocator=args.allocator,
+        duration=args.duration,
+        workers=args.workers,
+        progress=Progress(names, label=s.name),
+    )
+    metrics = {
+        n: {**r.metrics, "npz": Path(r.npz).name if r.npz else None} for n, r in results.items()
+    }
     atomic_write_text(out / "metrics.json", json.dumps(metrics, indent=2, default=str))
     print(metrics_table(results))
     print(f"\nwrote {out}/metrics.json and one .npz per simulated case")
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction) -> None:
     """Add ``run`` and ``reproduce`` to the ``cdrr-pin`` parser."""
     p = sub.add_parser("reproduce", help="reproduce the paper's study: Tables III/IV and figures")
     p.add_argument("--out", default="results", help="output directory (default: results/)")
-    p.add_argument("--allocator", default=None,
-                   help="tension allocator: osqp (default) or interval (the paper's method)")
-    p.add_argument("--duration", type=float, default=None,
-                   help="simulate only this long [s] (default: the paper's 10 s)")
-    p.add_argument("--quick", action="store_true",
-                   help="reduced mode: 3.5 s per case, no sensitivity table")
+    p.add_argument(
+        "--allocator",
+        default=None,
+        help="tension allocator: osqp (default) or interval (the paper's method)",
+    )
+    p.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        help="simulate only this long [s] (default: the paper's 10 s)",
+    )
+    p.add_argument(
+        "--quick", action="store_true", help="reduced mode: 3.5 s per case, no sensitivity table"
+    )
     p.add_argument("--no-sensitivity", action="store_true", help="skip the sensitivity table")
     p.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
@@ -60,8 +81,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser("run", help="run the cases of a scenario file")
     p.add_argument("scenario", help="scenario TOML file (see cdrr_pin/scenario/paper.toml)")
     p.add_argument("--out", default="results", help="output directory (default: results/)")
-    p.add_argument("--case", action="append", default=None,
-                   help="run only this case (repeatable)")
+    p.add_argument("--case", action="append", default=None, help="run only this case (repeatable)")
     p.add_argument("--allocator", default=None, help="override the scenario's allocator")
     p.add_argument("--duration", type=float, default=None, help="simulate only this long [s]")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")

@@ -28,12 +28,35 @@ else:  # pragma: no cover
 
 PAPER_SCENARIO = "paper.toml"
 
-_TOP = {"name", "description", "duration", "robot", "initial", "trajectory", "simulation",
-        "uncertainty", "disturbance", "metrics", "controllers", "cases"}
+_TOP = {
+    "name",
+    "description",
+    "duration",
+    "robot",
+    "initial",
+    "trajectory",
+    "simulation",
+    "uncertainty",
+    "disturbance",
+    "metrics",
+    "controllers",
+    "cases",
+}
 _ROBOT = {"urdf", "cables", "hand_frame", "joints"}
 _INITIAL = {"q0_deg"}
-_TRAJ = {"path", "jla", "mode", "b0", "rho_deg", "l_e", "l_s", "task_gain", "plan_dt",
-         "limit_guard", "guard_margin_deg"}
+_TRAJ = {
+    "path",
+    "jla",
+    "mode",
+    "b0",
+    "rho_deg",
+    "l_e",
+    "l_s",
+    "task_gain",
+    "plan_dt",
+    "limit_guard",
+    "guard_margin_deg",
+}
 _SIM = {"dt", "integrator", "cable_update", "allocator", "allocator_options"}
 _DIST = {"kind", "amplitude", "frequency", "start", "end"}
 _METRICS = {"track_from", "tension_from"}
@@ -110,8 +133,11 @@ class Scenario:
         for c in self.cases:
             if c.name == name:
                 return c
-        raise ScenarioError(self.source, "cases", f"no case {name!r}; cases: "
-                            + ", ".join(c.name for c in self.cases))
+        raise ScenarioError(
+            self.source,
+            "cases",
+            f"no case {name!r}; cases: " + ", ".join(c.name for c in self.cases),
+        )
 
     def resolved(self, case: CaseSpec) -> CaseSpec:
         """Follow ``same_as`` to the case that is actually simulated."""
@@ -129,8 +155,9 @@ class _Reader:
     def fail(self, key: str, problem: str) -> ScenarioError:
         return ScenarioError(self.source, key, problem)
 
-    def table(self, data: Mapping[str, Any], key: str, allowed: set[str] | None,
-              prefix: str = "") -> Mapping[str, Any]:
+    def table(
+        self, data: Mapping[str, Any], key: str, allowed: set[str] | None, prefix: str = ""
+    ) -> Mapping[str, Any]:
         value = data.get(key, {})
         full = prefix + key
         if not isinstance(value, Mapping):
@@ -138,13 +165,21 @@ class _Reader:
         if allowed is not None:
             unknown = sorted(set(value) - allowed)
             if unknown:
-                raise self.fail(f"{full}.{unknown[0]}",
-                                f"unknown key; expected one of {sorted(allowed)}")
+                raise self.fail(
+                    f"{full}.{unknown[0]}", f"unknown key; expected one of {sorted(allowed)}"
+                )
         return value
 
-    def number(self, data: Mapping[str, Any], key: str, full: str, default: float | None = None,
-               low: float | None = None, high: float | None = None, strict_low: bool = False
-               ) -> float:
+    def number(
+        self,
+        data: Mapping[str, Any],
+        key: str,
+        full: str,
+        default: float | None = None,
+        low: float | None = None,
+        high: float | None = None,
+        strict_low: bool = False,
+    ) -> float:
         if key not in data:
             if default is None:
                 raise self.fail(full, "missing; expected a number")
@@ -156,8 +191,9 @@ class _Reader:
         if not math.isfinite(f):
             raise self.fail(full, f"expected a finite number, got {value!r}")
         if low is not None and (f <= low if strict_low else f < low):
-            raise self.fail(full, f"expected a number {'>' if strict_low else '>='} {low:g}, "
-                            f"got {value!r}")
+            raise self.fail(
+                full, f"expected a number {'>' if strict_low else '>='} {low:g}, got {value!r}"
+            )
         if high is not None and f > high:
             raise self.fail(full, f"expected a number <= {high:g}, got {value!r}")
         return f
@@ -168,8 +204,14 @@ class _Reader:
             raise self.fail(full, f"expected true or false, got {value!r}")
         return value
 
-    def string(self, data: Mapping[str, Any], key: str, full: str, default: str | None = None,
-               choices: tuple[str, ...] | None = None) -> str:
+    def string(
+        self,
+        data: Mapping[str, Any],
+        key: str,
+        full: str,
+        default: str | None = None,
+        choices: tuple[str, ...] | None = None,
+    ) -> str:
         if key not in data:
             if default is None:
                 raise self.fail(full, "missing; expected a string")
@@ -182,8 +224,10 @@ class _Reader:
         return value
 
     def numbers(self, value: Any, full: str, size: int | None = None) -> tuple[float, ...]:
-        if isinstance(value, bool) or not isinstance(value, list) or not all(
-            isinstance(x, int | float) and not isinstance(x, bool) for x in value
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, list)
+            or not all(isinstance(x, int | float) and not isinstance(x, bool) for x in value)
         ):
             raise self.fail(full, f"expected a list of numbers, got {value!r}")
         if size is not None and len(value) != size:
@@ -213,8 +257,9 @@ def _path_value(value: str, base: Path) -> str | None:
     return str(p if p.is_absolute() else (base / p))
 
 
-def parse_scenario(data: Mapping[str, Any], source: str = "<scenario>",
-                   base: Path | None = None) -> Scenario:
+def parse_scenario(
+    data: Mapping[str, Any], source: str = "<scenario>", base: Path | None = None
+) -> Scenario:
     """Validate parsed TOML and build a :class:`Scenario`.
 
     Args:
@@ -242,8 +287,9 @@ def parse_scenario(data: Mapping[str, Any], source: str = "<scenario>",
     hand_frame = r.string(robot, "hand_frame", "robot.hand_frame", default="hand")
     joints = None
     if "joints" in robot:
-        if not isinstance(robot["joints"], list) or not all(isinstance(j, str)
-                                                            for j in robot["joints"]):
+        if not isinstance(robot["joints"], list) or not all(
+            isinstance(j, str) for j in robot["joints"]
+        ):
             raise r.fail("robot.joints", "expected a list of joint names")
         joints = tuple(robot["joints"])
 
@@ -259,8 +305,11 @@ def parse_scenario(data: Mapping[str, Any], source: str = "<scenario>",
     if isinstance(rho, list):
         rho_rad = tuple(math.radians(x) for x in r.numbers(rho, "trajectory.rho_deg"))
     else:
-        rho_rad = math.radians(r.number(traj, "rho_deg", "trajectory.rho_deg",
-                                        default=float(rho), low=0.0, strict_low=True))
+        rho_rad = math.radians(
+            r.number(
+                traj, "rho_deg", "trajectory.rho_deg", default=float(rho), low=0.0, strict_low=True
+            )
+        )
     try:
         planner = PlannerParams(
             b0=r.number(traj, "b0", "trajectory.b0", defaults.b0, low=0.0, strict_low=True),
@@ -268,15 +317,29 @@ def parse_scenario(data: Mapping[str, Any], source: str = "<scenario>",
             l_e=r.number(traj, "l_e", "trajectory.l_e", 1.0, low=0.0, strict_low=True),
             l_s=r.number(traj, "l_s", "trajectory.l_s", 1e-5, low=0.0, strict_low=True),
             mode=r.string(traj, "mode", "trajectory.mode", defaults.mode, MODES),  # type: ignore[arg-type]
-            task_gain=r.number(traj, "task_gain", "trajectory.task_gain", defaults.task_gain,
-                               low=0.0, strict_low=True),
-            plan_dt=r.number(traj, "plan_dt", "trajectory.plan_dt", defaults.plan_dt, low=0.0,
-                             strict_low=True),
-            limit_guard=r.boolean(traj, "limit_guard", "trajectory.limit_guard",
-                                  defaults.limit_guard),
-            guard_margin=math.radians(r.number(
-                traj, "guard_margin_deg", "trajectory.guard_margin_deg",
-                math.degrees(defaults.guard_margin), low=0.0)),
+            task_gain=r.number(
+                traj,
+                "task_gain",
+                "trajectory.task_gain",
+                defaults.task_gain,
+                low=0.0,
+                strict_low=True,
+            ),
+            plan_dt=r.number(
+                traj, "plan_dt", "trajectory.plan_dt", defaults.plan_dt, low=0.0, strict_low=True
+            ),
+            limit_guard=r.boolean(
+                traj, "limit_guard", "trajectory.limit_guard", defaults.limit_guard
+            ),
+            guard_margin=math.radians(
+                r.number(
+                    traj,
+                    "guard_margin_deg",
+                    "trajectory.guard_margin_deg",
+                    math.degrees(defaults.guard_margin),
+                    low=0.0,
+                )
+            ),
         )
     except ValueError as exc:  # PlanningError
         raise r.fail("trajectory", str(exc)) from None
@@ -286,16 +349,19 @@ def parse_scenario(data: Mapping[str, Any], source: str = "<scenario>",
     sim = r.table(data, "simulation", _SIM)
     dt = r.number(sim, "dt", "simulation.dt", 1e-4, low=0.0, strict_low=True)
     if dt > duration:
-        raise r.fail("simulation.dt", f"expected a step shorter than duration = {duration:g} s, "
-                     f"got {dt:g}")
+        raise r.fail(
+            "simulation.dt", f"expected a step shorter than duration = {duration:g} s, got {dt:g}"
+        )
     integrator = r.string(sim, "integrator", "simulation.integrator", "rk4", ("rk4", "euler"))
-    cable_update = r.string(sim, "cable_update", "simulation.cable_update", "hold",
-                            ("hold", "stage"))
+    cable_update = r.string(
+        sim, "cable_update", "simulation.cable_update", "hold", ("hold", "stage")
+    )
     allocator = r.string(sim, "allocator", "simulation.allocator", "osqp")
     _check_allocator(r, allocator, "simulation.allocator")
     alloc_opts = r.table(sim, "allocator_options", None, "simulation.")
-    allocator_options = {k: r.param(v, f"simulation.allocator_options.{k}")
-                         for k, v in alloc_opts.items()}
+    allocator_options = {
+        k: r.param(v, f"simulation.allocator_options.{k}") for k, v in alloc_opts.items()
+    }
 
     unc = r.table(data, "uncertainty", {"windows"})
     windows = []
@@ -331,8 +397,9 @@ def parse_scenario(data: Mapping[str, Any], source: str = "<scenario>",
         end = r.number(dist, "end", "disturbance.end", low=0.0)
         if end <= start:
             raise r.fail("disturbance.end", f"expected end > start = {start:g}, got {end:g}")
-        freq = r.number(dist, "frequency", "disturbance.frequency",
-                        0.0 if kind == "constant" else None)
+        freq = r.number(
+            dist, "frequency", "disturbance.frequency", 0.0 if kind == "constant" else None
+        )
         disturbance = DisturbanceSpec(kind, amplitude, freq, start, end)
 
     metrics = r.table(data, "metrics", _METRICS)
@@ -354,15 +421,24 @@ def parse_scenario(data: Mapping[str, Any], source: str = "<scenario>",
             if pkey == "kind":
                 continue
             if pkey not in accepted:
-                raise r.fail(f"{key}.{pkey}", f"unknown parameter for {kind_c!r}; expected one "
-                             f"of {sorted(accepted)}")
+                raise r.fail(
+                    f"{key}.{pkey}",
+                    f"unknown parameter for {kind_c!r}; expected one of {sorted(accepted)}",
+                )
             params[pkey] = r.param(pval, f"{key}.{pkey}")
         controllers[label] = ControllerSpec(label, kind_c, params)
 
     raw_cases = data.get("cases", None)
     if raw_cases is None:
-        raw_cases = [{"name": label, "controller": label, "uncertainty": bool(windows),
-                      "disturbance": kind != "none"} for label in controllers]
+        raw_cases = [
+            {
+                "name": label,
+                "controller": label,
+                "uncertainty": bool(windows),
+                "disturbance": kind != "none",
+            }
+            for label in controllers
+        ]
     if not isinstance(raw_cases, list) or not raw_cases:
         raise r.fail("cases", "expected a list of [[cases]] tables")
     cases: list[CaseSpec] = []
@@ -381,8 +457,9 @@ def parse_scenario(data: Mapping[str, Any], source: str = "<scenario>",
         if "same_as" in c:
             target = r.string(c, "same_as", f"{key}.same_as")
             if target not in names or target == cname:
-                raise r.fail(f"{key}.same_as", f"expected the name of an earlier case, got "
-                             f"{target!r}")
+                raise r.fail(
+                    f"{key}.same_as", f"expected the name of an earlier case, got {target!r}"
+                )
             cases.append(CaseSpec(cname, same_as=target))
             continue
         ctrl = r.string(c, "controller", f"{key}.controller", choices=tuple(controllers))
@@ -390,27 +467,49 @@ def parse_scenario(data: Mapping[str, Any], source: str = "<scenario>",
         if alloc is not None:
             alloc = r.string(c, "allocator", f"{key}.allocator")
             _check_allocator(r, alloc, f"{key}.allocator")
-        cases.append(CaseSpec(
-            cname, ctrl,
-            r.boolean(c, "uncertainty", f"{key}.uncertainty", False),
-            r.boolean(c, "disturbance", f"{key}.disturbance", False),
-            None, alloc,
-        ))
+        cases.append(
+            CaseSpec(
+                cname,
+                ctrl,
+                r.boolean(c, "uncertainty", f"{key}.uncertainty", False),
+                r.boolean(c, "disturbance", f"{key}.disturbance", False),
+                None,
+                alloc,
+            )
+        )
     return Scenario(
-        source=source, name=name, description=description, duration=duration, urdf=urdf,
-        cables=cables, hand_frame=hand_frame, joints=joints, q0=q0, path=path, jla=jla,
-        planner=planner, dt=dt, integrator=integrator, cable_update=cable_update,
-        allocator=allocator, allocator_options=allocator_options, uncertainty=tuple(windows),
-        disturbance=disturbance, track_from=track_from, tension_from=tension_from,
-        controllers=controllers, cases=tuple(cases),
+        source=source,
+        name=name,
+        description=description,
+        duration=duration,
+        urdf=urdf,
+        cables=cables,
+        hand_frame=hand_frame,
+        joints=joints,
+        q0=q0,
+        path=path,
+        jla=jla,
+        planner=planner,
+        dt=dt,
+        integrator=integrator,
+        cable_update=cable_update,
+        allocator=allocator,
+        allocator_options=allocator_options,
+        uncertainty=tuple(windows),
+        disturbance=disturbance,
+        track_from=track_from,
+        tension_from=tension_from,
+        controllers=controllers,
+        cases=tuple(cases),
     )
 
 
 def _check_allocator(r: _Reader, name: str, key: str) -> None:
     if name in ("osqp", "interval", "pinv") or name.startswith("qpsolvers:"):
         return
-    raise r.fail(key, f"expected one of 'osqp', 'interval', 'pinv', 'qpsolvers:<backend>', "
-                 f"got {name!r}")
+    raise r.fail(
+        key, f"expected one of 'osqp', 'interval', 'pinv', 'qpsolvers:<backend>', got {name!r}"
+    )
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:

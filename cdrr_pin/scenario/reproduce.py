@@ -22,7 +22,7 @@ from cdrr_pin import paper
 from cdrr_pin.errors import OutputError
 from cdrr_pin.plotting._io import atomic_write_text
 from cdrr_pin.scenario.config import Scenario, load_paper_scenario
-from cdrr_pin.scenario.runner import CaseResult, Progress, Task, run_tasks
+from cdrr_pin.scenario.runner import Progress, Task, run_tasks
 from cdrr_pin.sim.result import SimResult
 
 #: The paper's cases (Section numbers) and the runs they need.
@@ -56,15 +56,29 @@ def sensitivity_variants(s: Scenario) -> list[Variant]:
     comp = s.controllers["computed_torque_like_compensated"].params
     eps0 = float(lyap.get("epsilon", 1.0))
     delta0 = [float(x) for x in comp.get("delta", [6.0, 0.02, 0.2])]
-    out = [Variant("epsilon [1/s]", f"{eps0 * f:g}", "lyapunov", {"epsilon": eps0 * f})
-           for f in (0.2, 5.0, 20.0)]
-    out += [Variant("delta (x default)", f"x{f:g}", "computed_torque_like_compensated",
-                    {"delta": [d * f for d in delta0]}) for f in (0.5, 2.0)]
-    for key, label, factors in (("beta0", "beta(0)", (0.1, 10.0)), ("psi", "psi [s]", (0.2, 4.0)),
-                                ("beta_min", "beta_min", (0.5, 4.0))):
+    out = [
+        Variant("epsilon [1/s]", f"{eps0 * f:g}", "lyapunov", {"epsilon": eps0 * f})
+        for f in (0.2, 5.0, 20.0)
+    ]
+    out += [
+        Variant(
+            "delta (x default)",
+            f"x{f:g}",
+            "computed_torque_like_compensated",
+            {"delta": [d * f for d in delta0]},
+        )
+        for f in (0.5, 2.0)
+    ]
+    for key, label, factors in (
+        ("beta0", "beta(0)", (0.1, 10.0)),
+        ("psi", "psi [s]", (0.2, 4.0)),
+        ("beta_min", "beta_min", (0.5, 4.0)),
+    ):
         base = float(comp.get(key, 1.0))
-        out += [Variant(label, f"{base * f:g}", "computed_torque_like_compensated",
-                        {key: base * f}) for f in factors]
+        out += [
+            Variant(label, f"{base * f:g}", "computed_torque_like_compensated", {key: base * f})
+            for f in factors
+        ]
     return out
 
 
@@ -80,14 +94,22 @@ def improvement(before: float, after: float) -> float:
     return 100.0 * (before - after) / before if before else math.nan
 
 
-def _table(title: str, columns: tuple[str, str], paper_vals: tuple[dict[str, float], ...],
-           ours: tuple[dict[str, Any], ...]) -> str:
-    rows = (("tracking_integral", "int_3^10 |E|^2 dt [m^2 s]", "{:.4e}"),
-            ("tension_integral", "int_0^10 sum F^2 dt [N^2 s]", "{:.5g}"))
+def _table(
+    title: str,
+    columns: tuple[str, str],
+    paper_vals: tuple[dict[str, float], ...],
+    ours: tuple[dict[str, Any], ...],
+) -> str:
+    rows = (
+        ("tracking_integral", "int_3^10 |E|^2 dt [m^2 s]", "{:.4e}"),
+        ("tension_integral", "int_0^10 sum F^2 dt [N^2 s]", "{:.5g}"),
+    )
     w = 24
     head = f"{'metric':<29}| {columns[0]:<{w}}| {columns[1]:<{w}}| {'improvement':<{w}}"
-    sub = (f"{'':<29}| {'paper':>10}  {'ours':>11} | {'paper':>10}  {'ours':>11} "
-           f"| {'paper':>10}  {'ours':>11}")
+    sub = (
+        f"{'':<29}| {'paper':>10}  {'ours':>11} | {'paper':>10}  {'ours':>11} "
+        f"| {'paper':>10}  {'ours':>11}"
+    )
     lines = [title, head, sub, "-" * len(sub)]
     for key, label, fmt in rows:
         p0, p1 = paper_vals[0][key], paper_vals[1][key]
@@ -111,42 +133,57 @@ def paper_tables(metrics: dict[str, dict[str, Any]]) -> str:
     t4 = _table(
         "Table IV - Lyapunov vs computed-torque-like with compensation, both perturbations (6.3)",
         ("Lyapunov-based", "CTL + compensation"),
-        (paper.PAPER_TABLE_IV["lyapunov"], paper.PAPER_TABLE_IV["computed_torque_like_compensated"]),
+        (
+            paper.PAPER_TABLE_IV["lyapunov"],
+            paper.PAPER_TABLE_IV["computed_torque_like_compensated"],
+        ),
         (metrics["6.3_lyapunov"], metrics["6.3_computed_torque_like_compensated"]),
     )
-    note = ("improvement = (left - right)/left. Paper's columns: Tables III/IV of the paper as "
-            "printed;\nours: computed by this run. The paper's own text gives two values for the "
-            "CTL+compensation\ntension integral (3.7241e3 in Table III, 3.4184e3 in Table IV) "
-            "for the same run.")
+    note = (
+        "improvement = (left - right)/left. Paper's columns: Tables III/IV of the paper as "
+        "printed;\nours: computed by this run. The paper's own text gives two values for the "
+        "CTL+compensation\ntension integral (3.7241e3 in Table III, 3.4184e3 in Table IV) "
+        "for the same run."
+    )
     return f"{t3}\n\n{t4}\n\n{note}"
 
 
 def conclusions(metrics: dict[str, dict[str, Any]]) -> dict[str, bool]:
     """The directions the paper claims, as our run gives them."""
-    ctl, comp = metrics["6.2.1_computed_torque_like"], metrics[
-        "6.2.1_computed_torque_like_compensated"]
+    ctl, comp = (
+        metrics["6.2.1_computed_torque_like"],
+        metrics["6.2.1_computed_torque_like_compensated"],
+    )
     lyap = metrics["6.3_lyapunov"]
     return {
-        "compensation improves tracking (III)": comp["tracking_integral"] < ctl["tracking_integral"],
+        "compensation improves tracking (III)": comp["tracking_integral"]
+        < ctl["tracking_integral"],
         "compensation lowers tension (III)": comp["tension_integral"] < ctl["tension_integral"],
-        "CTL+comp tracks better than Lyapunov (IV)":
-            comp["tracking_integral"] < lyap["tracking_integral"],
-        "CTL+comp needs less tension than Lyapunov (IV)":
-            comp["tension_integral"] < lyap["tension_integral"],
+        "CTL+comp tracks better than Lyapunov (IV)": comp["tracking_integral"]
+        < lyap["tracking_integral"],
+        "CTL+comp needs less tension than Lyapunov (IV)": comp["tension_integral"]
+        < lyap["tension_integral"],
     }
 
 
-def sensitivity_table(base: dict[str, dict[str, Any]], rows: list[tuple[Variant,
-                      dict[str, Any]]]) -> str:
+def sensitivity_table(
+    base: dict[str, dict[str, Any]], rows: list[tuple[Variant, dict[str, Any]]]
+) -> str:
     """How the conclusions move with the parameters the paper leaves out."""
     ctl = base["6.2.1_computed_torque_like"]
     lyap0 = base["6.3_lyapunov"]
     comp0 = base["6.3_computed_torque_like_compensated"]
-    head = (f"{'parameter':<18} {'value':>8} | {'track. [m^2 s]':>14} {'tension [N^2 s]':>15} | "
-            f"{'comp>CTL track':>14} {'CTLc>Lyap track':>15} {'CTLc>Lyap tension':>17}")
-    lines = ["Sensitivity to the parameters the paper leaves out (each row changes one value;",
-             "the metrics are those of the controller the parameter belongs to, with both",
-             "perturbations; '>' reads 'better than')", head, "-" * len(head)]
+    head = (
+        f"{'parameter':<18} {'value':>8} | {'track. [m^2 s]':>14} {'tension [N^2 s]':>15} | "
+        f"{'comp>CTL track':>14} {'CTLc>Lyap track':>15} {'CTLc>Lyap tension':>17}"
+    )
+    lines = [
+        "Sensitivity to the parameters the paper leaves out (each row changes one value;",
+        "the metrics are those of the controller the parameter belongs to, with both",
+        "perturbations; '>' reads 'better than')",
+        head,
+        "-" * len(head),
+    ]
     yes = {True: "yes", False: "no"}
     all_rows: list[tuple[str, str, str, dict[str, Any]]] = [
         ("(defaults)", "", "lyapunov", lyap0),
@@ -178,13 +215,17 @@ def check_output_dir(out: Path) -> None:
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
-        raise OutputError(f"cannot write results to {out}: {exc.strerror or exc} "
-                          "(choose another directory with --out)") from None
+        raise OutputError(
+            f"cannot write results to {out}: {exc.strerror or exc} "
+            "(choose another directory with --out)"
+        ) from None
 
 
-def make_figures(s: Scenario, out: Path, results: dict[str, SimResult],
-                 log: Callable[[str], None]) -> list[Path]:
+def make_figures(
+    s: Scenario, out: Path, results: dict[str, SimResult], log: Callable[[str], None]
+) -> list[Path]:
     """The paper's Figs. 2, 4-7 and 9-15 from this run."""
+    from cdrr_pin.planning import cross_body_reach_path, paper_hand_path, plan
     from cdrr_pin.plotting.planning import plot_jla_comparison
     from cdrr_pin.plotting.results import (
         plot_errors,
@@ -194,7 +235,6 @@ def make_figures(s: Scenario, out: Path, results: dict[str, SimResult],
         windows_of,
     )
     from cdrr_pin.scenario.runner import build_robot, initial_configuration
-    from cdrr_pin.planning import cross_body_reach_path, paper_hand_path, plan
 
     lyap0 = results["6.1.1_lyapunov"]
     lyap = results["6.1.2_lyapunov"]
@@ -207,42 +247,110 @@ def make_figures(s: Scenario, out: Path, results: dict[str, SimResult],
     q0 = initial_configuration(s, robot)
     plan_dt = 1e-3
     paper_path, reach = paper_hand_path(robot, q0), cross_body_reach_path(robot, q0)
-    plans = [plan(robot, p, q0, s.duration, plan_dt, params=s.planner, jla=j)
-             for p in (paper_path, reach) for j in (True, False)]
-    written.append(plot_jla_comparison(plans[0], plans[1], plans[2], plans[3],
-                                       out / "fig02_jla_joint_paths.png"))
-    jobs = [
-        ("fig04a_lyapunov_nominal_joints.png", plot_joints, {"Lyapunov": lyap0},
-         "Fig. 4(a) Lyapunov, no uncertainty/disturbance: joint angles", ()),
-        ("fig04b_lyapunov_nominal_hand_path.png", plot_hand_path, {"Lyapunov": lyap0},
-         "Fig. 4(b) Lyapunov, nominal: hand path", None),
-        ("fig05_lyapunov_nominal_forces.png", plot_forces, {"Lyapunov": lyap0},
-         "Fig. 5 Lyapunov, nominal: cable forces", ()),
-        ("fig06a_lyapunov_perturbed_joints.png", plot_joints, {"Lyapunov": lyap},
-         "Fig. 6(a) Lyapunov with uncertainty and disturbance: joint angles", win),
-        ("fig06b_lyapunov_perturbed_hand_path.png", plot_hand_path, {"Lyapunov": lyap},
-         "Fig. 6(b) Lyapunov, perturbed: hand path", None),
-        ("fig07_lyapunov_perturbed_forces.png", plot_forces, {"Lyapunov": lyap},
-         "Fig. 7 Lyapunov, perturbed: cable forces", win),
-        ("fig09_ctl_joints.png", plot_joints, {"CTL": ctl, "CTL + compensation": comp},
-         "Fig. 9 computed-torque-like with/without compensation: joint angles", win),
-        ("fig10_ctl_errors.png", plot_errors, {"CTL": ctl, "CTL + compensation": comp},
-         "Fig. 10 computed-torque-like with/without compensation: hand errors", win),
-        ("fig11_ctl_forces.png", plot_forces, {"CTL": ctl, "CTL + compensation": comp},
-         "Fig. 11 computed-torque-like with/without compensation: cable forces", win),
-        ("fig12_comp_vs_lyapunov_joints.png", plot_joints,
-         {"CTL + compensation": comp, "Lyapunov": lyap},
-         "Fig. 12 CTL + compensation vs Lyapunov: joint angles", win),
-        ("fig13_comp_vs_lyapunov_hand_path.png", plot_hand_path,
-         {"CTL + compensation": comp, "Lyapunov": lyap},
-         "Fig. 13 CTL + compensation vs Lyapunov: hand path", None),
-        ("fig14_comp_vs_lyapunov_errors.png", plot_errors,
-         {"CTL + compensation": comp, "Lyapunov": lyap},
-         "Fig. 14 CTL + compensation vs Lyapunov: hand errors", win),
-        ("fig15_comp_vs_lyapunov_forces.png", plot_forces,
-         {"CTL + compensation": comp, "Lyapunov": lyap},
-         "Fig. 15 CTL + compensation vs Lyapunov: cable forces", win),
+    plans = [
+        plan(robot, p, q0, s.duration, plan_dt, params=s.planner, jla=j)
+        for p in (paper_path, reach)
+        for j in (True, False)
     ]
+    written.append(
+        plot_jla_comparison(
+            plans[0], plans[1], plans[2], plans[3], out / "fig02_jla_joint_paths.png"
+        )
+    )
+    jobs = [
+        (
+            "fig04a_lyapunov_nominal_joints.png",
+            plot_joints,
+            {"Lyapunov": lyap0},
+            "Fig. 4(a) Lyapunov, no uncertainty/disturbance: joint angles",
+            (),
+        ),
+        (
+            "fig04b_lyapunov_nominal_hand_path.png",
+            plot_hand_path,
+            {"Lyapunov": lyap0},
+            "Fig. 4(b) Lyapunov, nominal: hand path",
+            None,
+        ),
+        (
+            "fig05_lyapunov_nominal_forces.png",
+            plot_forces,
+            {"Lyapunov": lyap0},
+            "Fig. 5 Lyapunov, nominal: cable forces",
+            (),
+        ),
+        (
+            "fig06a_lyapunov_perturbed_joints.png",
+            plot_joints,
+            {"Lyapunov": lyap},
+            "Fig. 6(a) Lyapunov with uncertainty and disturbance: joint angles",
+            win,
+        ),
+        (
+            "fig06b_lyapunov_perturbed_hand_path.png",
+            plot_hand_path,
+            {"Lyapunov": lyap},
+            "Fig. 6(b) Lyapunov, perturbed: hand path",
+            None,
+        ),
+        (
+            "fig07_lyapunov_perturbed_forces.png",
+            plot_forces,
+            {"Lyapunov": lyap},
+            "Fig. 7 Lyapunov, perturbed: cable forces",
+            win,
+        ),
+        (
+            "fig09_ctl_joints.png",
+            plot_joints,
+            {"CTL": ctl, "CTL + compensation": comp},
+            "Fig. 9 computed-torque-like with/without compensation: joint angles",
+            win,
+        ),
+        (
+            "fig10_ctl_errors.png",
+            plot_errors,
+            {"CTL": ctl, "CTL + compensation": comp},
+            "Fig. 10 computed-torque-like with/without compensation: hand errors",
+            win,
+        ),
+        (
+            "fig11_ctl_forces.png",
+            plot_forces,
+            {"CTL": ctl, "CTL + compensation": comp},
+            "Fig. 11 computed-torque-like with/without compensation: cable forces",
+            win,
+        ),
+        (
+            "fig12_comp_vs_lyapunov_joints.png",
+            plot_joints,
+            {"CTL + compensation": comp, "Lyapunov": lyap},
+            "Fig. 12 CTL + compensation vs Lyapunov: joint angles",
+            win,
+        ),
+        (
+            "fig13_comp_vs_lyapunov_hand_path.png",
+            plot_hand_path,
+            {"CTL + compensation": comp, "Lyapunov": lyap},
+            "Fig. 13 CTL + compensation vs Lyapunov: hand path",
+            None,
+        ),
+        (
+            "fig14_comp_vs_lyapunov_errors.png",
+            plot_errors,
+            {"CTL + compensation": comp, "Lyapunov": lyap},
+            "Fig. 14 CTL + compensation vs Lyapunov: hand errors",
+            win,
+        ),
+        (
+            "fig15_comp_vs_lyapunov_forces.png",
+            plot_forces,
+            {"CTL + compensation": comp, "Lyapunov": lyap},
+            "Fig. 15 CTL + compensation vs Lyapunov: cable forces",
+            win,
+        ),
+    ]
+    fn: Any
     for name, fn, data, title, windows in jobs:
         if windows is None:
             written.append(fn(data, out / name, title))
@@ -252,10 +360,17 @@ def make_figures(s: Scenario, out: Path, results: dict[str, SimResult],
     return written
 
 
-def reproduce(out: str | os.PathLike[str] = "results", allocator: str | None = None,
-              duration: float | None = None, sensitivity: bool = True, figures: bool = True,
-              workers: int | None = None, scenario: Scenario | None = None,
-              log: Callable[[str], None] = print, show_progress: bool = True) -> dict[str, Any]:
+def reproduce(
+    out: str | os.PathLike[str] = "results",
+    allocator: str | None = None,
+    duration: float | None = None,
+    sensitivity: bool = True,
+    figures: bool = True,
+    workers: int | None = None,
+    scenario: Scenario | None = None,
+    log: Callable[[str], None] = print,
+    show_progress: bool = True,
+) -> dict[str, Any]:
     """Run the paper's study and write ``metrics.json``, one ``.npz`` per case, ``tables.txt``
     and the figures into ``out``.
 
@@ -285,30 +400,47 @@ def reproduce(out: str | os.PathLike[str] = "results", allocator: str | None = N
             distinct.append(target)
     tasks = [Task(n, s, n, allocator) for n in distinct]
     variants = sensitivity_variants(s) if sensitivity else []
-    label_case = {"lyapunov": "6.1.2_lyapunov",
-                  "computed_torque_like_compensated": "6.2.1_computed_torque_like_compensated"}
+    label_case = {
+        "lyapunov": "6.1.2_lyapunov",
+        "computed_torque_like_compensated": "6.2.1_computed_torque_like_compensated",
+    }
     for i, v in enumerate(variants):
-        tasks.append(Task(f"sensitivity_{i:02d}", _variant_scenario(s, v),
-                          label_case[v.controller], allocator=SENSITIVITY_ALLOCATOR,
-                          save=False))
+        tasks.append(
+            Task(
+                f"sensitivity_{i:02d}",
+                _variant_scenario(s, v),
+                label_case[v.controller],
+                allocator=SENSITIVITY_ALLOCATOR,
+                save=False,
+            )
+        )
     alloc_name = allocator or s.allocator
-    log(f"cdrr-pin reproduce: {len(distinct)} paper cases + {len(variants)} sensitivity runs, "
+    log(
+        f"cdrr-pin reproduce: {len(distinct)} paper cases + {len(variants)} sensitivity runs, "
         f"dt = {s.dt:g} s, {s.integrator}, allocator {alloc_name}, "
-        f"{duration if duration else s.duration:g} s each, {workers or os.cpu_count()} workers")
+        f"{duration if duration else s.duration:g} s each, {workers or os.cpu_count()} workers"
+    )
     progress = Progress([t.key for t in tasks], label="simulating") if show_progress else None
     staging = Path(tempfile.mkdtemp(prefix=".staging-", dir=out_dir))
     try:
-        done = run_tasks(tasks, out_dir=str(staging), duration=duration, workers=workers,
-                         progress=progress)
+        done = run_tasks(
+            tasks, out_dir=str(staging), duration=duration, workers=workers, progress=progress
+        )
         metrics: dict[str, dict[str, Any]] = {}
         for name in PAPER_CASES:
             spec = s.case(name)
             res = done[s.resolved(spec).name]
-            m = dict(res.metrics)
-            m.update({"section": name.split("_")[0], "controller": s.resolved(spec).controller,
-                      "uncertainty": s.resolved(spec).uncertainty,
-                      "disturbance": s.resolved(spec).disturbance,
-                      "npz": f"{name}.npz", "same_run_as": spec.same_as})
+            m: dict[str, Any] = dict(res.metrics)
+            m.update(
+                {
+                    "section": name.split("_")[0],
+                    "controller": s.resolved(spec).controller,
+                    "uncertainty": s.resolved(spec).uncertainty,
+                    "disturbance": s.resolved(spec).disturbance,
+                    "npz": f"{name}.npz",
+                    "same_run_as": spec.same_as,
+                }
+            )
             metrics[name] = m
         # Move the .npz files in (each rename is atomic), one per case, named after it.
         for name in PAPER_CASES:
@@ -323,26 +455,43 @@ def reproduce(out: str | os.PathLike[str] = "results", allocator: str | None = N
         concl = conclusions(metrics)
         sens = None
         if variants:
-            sens = sensitivity_table(metrics, [(v, done[f"sensitivity_{i:02d}"].metrics)
-                                               for i, v in enumerate(variants)])
-        meta = {"scenario": s.source, "allocator": alloc_name, "dt": s.dt,
-                "duration": duration or s.duration, "wall_time": time.perf_counter() - started}
+            sens = sensitivity_table(
+                metrics, [(v, done[f"sensitivity_{i:02d}"].metrics) for i, v in enumerate(variants)]
+            )
+        meta = {
+            "scenario": s.source,
+            "allocator": alloc_name,
+            "dt": s.dt,
+            "duration": duration or s.duration,
+            "wall_time": time.perf_counter() - started,
+        }
         atomic_write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2, default=str))
-        text = tables + "\n\nConclusions as our run gives them:\n" + "\n".join(
-            f"  {k}: {'yes' if v else 'no'}" for k, v in concl.items())
+        text = (
+            tables
+            + "\n\nConclusions as our run gives them:\n"
+            + "\n".join(f"  {k}: {'yes' if v else 'no'}" for k, v in concl.items())
+        )
         if sens:
             text += "\n\n" + sens
         atomic_write_text(out_dir / "tables.txt", text + "\n")
         atomic_write_text(out_dir / "run.json", json.dumps(meta, indent=2))
         if figures:
-            loaded = {n: SimResult.load(out_dir / f"{n}.npz") for n in
-                      ("6.1.1_lyapunov", "6.1.2_lyapunov", "6.2.1_computed_torque_like",
-                       "6.2.1_computed_torque_like_compensated")}
+            loaded = {
+                n: SimResult.load(out_dir / f"{n}.npz")
+                for n in (
+                    "6.1.1_lyapunov",
+                    "6.1.2_lyapunov",
+                    "6.2.1_computed_torque_like",
+                    "6.2.1_computed_torque_like_compensated",
+                )
+            }
             make_figures(s, out_dir, loaded, log)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     log("")
     log(text)
-    log(f"\nwrote {out_dir}/metrics.json, tables.txt, {len(PAPER_CASES)} .npz"
-        f"{' and the figures' if figures else ''} in {time.perf_counter() - started:.1f} s")
+    log(
+        f"\nwrote {out_dir}/metrics.json, tables.txt, {len(PAPER_CASES)} .npz"
+        f"{' and the figures' if figures else ''} in {time.perf_counter() - started:.1f} s"
+    )
     return {"metrics": metrics, "tables": tables, "sensitivity": sens, "conclusions": concl}

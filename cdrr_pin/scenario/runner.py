@@ -11,7 +11,7 @@ from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from multiprocessing import get_context
-from typing import Any, TextIO
+from typing import Any, TextIO, cast
 
 import numpy as np
 
@@ -50,12 +50,14 @@ def initial_configuration(s: Scenario, robot: CableRobot) -> np.ndarray:
 
     if s.q0 is None:
         if robot.nq != 3:
-            raise ScenarioError(s.source, "initial.q0_deg", f"missing; the robot has "
-                                f"{robot.nq} joints")
+            raise ScenarioError(
+                s.source, "initial.q0_deg", f"missing; the robot has {robot.nq} joints"
+            )
         return PHI0.copy()
     if len(s.q0) != robot.nq:
-        raise ScenarioError(s.source, "initial.q0_deg",
-                            f"expected {robot.nq} angles, got {len(s.q0)}")
+        raise ScenarioError(
+            s.source, "initial.q0_deg", f"expected {robot.nq} angles, got {len(s.q0)}"
+        )
     return np.array(s.q0)
 
 
@@ -63,8 +65,9 @@ def build_trajectory(s: Scenario, robot: CableRobot, dt: float | None = None) ->
     """Plan the reference of the scenario, sampled at the simulation step."""
     q0 = initial_configuration(s, robot)
     path = paper_hand_path(robot, q0) if s.path == "paper" else cross_body_reach_path(robot, q0)
-    return plan(robot, path, q0, s.duration, s.dt if dt is None else dt, params=s.planner,
-                jla=s.jla)
+    return plan(
+        robot, path, q0, s.duration, s.dt if dt is None else dt, params=s.planner, jla=s.jla
+    )
 
 
 def build_disturbance(s: Scenario) -> DisturbanceSchedule:
@@ -79,8 +82,11 @@ def build_disturbance(s: Scenario) -> DisturbanceSchedule:
         "constant": lambda t: np.ones_like(t),
     }
     amp = np.asarray(d.amplitude, dtype=float)
-    label = (f"Omega = {amp.tolist()} N x {d.kind}({w:g} t) in [{d.start:g}, {d.end:g}) s"
-             if d.kind != "constant" else f"Omega = {amp.tolist()} N in [{d.start:g}, {d.end:g}) s")
+    label = (
+        f"Omega = {amp.tolist()} N x {d.kind}({w:g} t) in [{d.start:g}, {d.end:g}) s"
+        if d.kind != "constant"
+        else f"Omega = {amp.tolist()} N in [{d.start:g}, {d.end:g}) s"
+    )
     return WindowedDisturbance(d.start, d.end, functions[d.kind], amp, label=label)
 
 
@@ -115,10 +121,15 @@ class CaseResult:
     result: SimResult | None = None
 
 
-def simulate(s: Scenario, case: CaseSpec, allocator: str | None = None,
-             duration: float | None = None, progress: Callable[[float], None] | None = None,
-             robot: CableRobot | None = None,
-             trajectory: JointTrajectory | None = None) -> SimResult:
+def simulate(
+    s: Scenario,
+    case: CaseSpec,
+    allocator: str | None = None,
+    duration: float | None = None,
+    progress: Callable[[float], None] | None = None,
+    robot: CableRobot | None = None,
+    trajectory: JointTrajectory | None = None,
+) -> SimResult:
     """Run one case of a scenario and return its :class:`SimResult`."""
     case = s.resolved(case)
     robot = build_robot(s) if robot is None else robot
@@ -126,34 +137,51 @@ def simulate(s: Scenario, case: CaseSpec, allocator: str | None = None,
     sim = Simulation(
         build_controller(s, case.controller, robot),
         build_allocator(s, robot, allocator or case.allocator),
-        traj,
+        cast(Any, traj),
         build_plant(s, robot, case.uncertainty),
         build_disturbance(s) if case.disturbance else NoDisturbance(),
-        dt=s.dt, integrator=s.integrator, cable_update=s.cable_update,
+        dt=s.dt,
+        integrator=s.integrator,
+        cable_update=s.cable_update,
         q0=initial_configuration(s, robot),
     )
     result = sim.run(duration=duration, progress=progress)
-    result.meta.update({"scenario": s.name, "case": case.name, "controller_label":
-                        case.controller, "uncertainty": case.uncertainty,
-                        "disturbance_on": case.disturbance})
+    result.meta.update(
+        {
+            "scenario": s.name,
+            "case": case.name,
+            "controller_label": case.controller,
+            "uncertainty": case.uncertainty,
+            "disturbance_on": case.disturbance,
+        }
+    )
     return result
 
 
 def case_metrics(s: Scenario, result: SimResult) -> dict[str, Any]:
     """The scenario's metrics of a result (windows from ``[metrics]``)."""
-    m: dict[str, Any] = dict(result.metrics(track_from=s.track_from,
-                                            tension_from=s.tension_from))
+    m: dict[str, Any] = dict(result.metrics(track_from=s.track_from, tension_from=s.tension_from))
     m["us_per_step"] = float(result.meta.get("us_per_step", math.nan))
     m["allocator"] = str(result.meta.get("allocator"))
-    m["status_counts"] = {name: int(np.count_nonzero(result.status == code))
-                          for code, name in enumerate(STATUS_NAMES)}
+    m["status_counts"] = {
+        name: int(np.count_nonzero(result.status == code)) for code, name in enumerate(STATUS_NAMES)
+    }
     return m
 
 
 # --- parallel execution ---------------------------------------------------------------------
 
-def _worker(s: Scenario, name: str, key: str, allocator: str | None, duration: float | None,
-            out_dir: str | None, q: Any, keep: bool) -> CaseResult:
+
+def _worker(
+    s: Scenario,
+    name: str,
+    key: str,
+    allocator: str | None,
+    duration: float | None,
+    out_dir: str | None,
+    q: Any,
+    keep: bool,
+) -> CaseResult:
     started = time.perf_counter()
     last = [-1.0]
 
@@ -168,15 +196,17 @@ def _worker(s: Scenario, name: str, key: str, allocator: str | None, duration: f
     if out_dir is not None:
         path = str(result.save(os.path.join(out_dir, f"{key}.npz")))
     metrics = case_metrics(s, result)
-    return CaseResult(key, spec, metrics, path, time.perf_counter() - started,
-                      result if keep else None)
+    return CaseResult(
+        key, spec, metrics, path, time.perf_counter() - started, result if keep else None
+    )
 
 
 class Progress:
     """A one-line progress display on a terminal, or a line per finished case otherwise."""
 
-    def __init__(self, names: Iterable[str], stream: TextIO | None = None,
-                 label: str = "running") -> None:
+    def __init__(
+        self, names: Iterable[str], stream: TextIO | None = None, label: str = "running"
+    ) -> None:
         self.fractions = dict.fromkeys(names, 0.0)
         self.stream = stream if stream is not None else sys.stderr
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
@@ -195,16 +225,21 @@ class Progress:
         if self.tty:
             self._draw()
         else:
-            print(f"[{len(self.done)}/{len(self.fractions)}] {name} done {note}",
-                  file=self.stream, flush=True)
+            print(
+                f"[{len(self.done)}/{len(self.fractions)}] {name} done {note}",
+                file=self.stream,
+                flush=True,
+            )
 
     def _draw(self) -> None:
         total = sum(self.fractions.values()) / max(len(self.fractions), 1)
         width = 30
-        bar = "#" * int(round(total * width))
+        bar = "#" * round(total * width)
         elapsed = time.perf_counter() - self.started
-        line = (f"\r{self.label} [{bar:<{width}}] {100 * total:5.1f}% "
-                f"{len(self.done)}/{len(self.fractions)} cases, {elapsed:5.1f} s")
+        line = (
+            f"\r{self.label} [{bar:<{width}}] {100 * total:5.1f}% "
+            f"{len(self.done)}/{len(self.fractions)} cases, {elapsed:5.1f} s"
+        )
         self.stream.write(line)
         self.stream.flush()
 
@@ -225,9 +260,14 @@ class Task:
     save: bool = True
 
 
-def run_tasks(tasks: list[Task], out_dir: str | None = None, duration: float | None = None,
-              workers: int | None = None, progress: Progress | None = None,
-              keep_results: bool = False) -> dict[str, CaseResult]:
+def run_tasks(
+    tasks: list[Task],
+    out_dir: str | None = None,
+    duration: float | None = None,
+    workers: int | None = None,
+    progress: Progress | None = None,
+    keep_results: bool = False,
+) -> dict[str, CaseResult]:
     """Run simulations in parallel (``workers`` processes, default all cores).
 
     Each worker plans its scenario's reference and runs one case; the .npz of a task with
@@ -240,8 +280,17 @@ def run_tasks(tasks: list[Task], out_dir: str | None = None, duration: float | N
         q = manager.Queue() if progress is not None else None
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
             futures: dict[Future[CaseResult], Task] = {
-                pool.submit(_worker, t.scenario, t.case, t.key, t.allocator, duration,
-                            out_dir if t.save else None, q, keep_results): t
+                pool.submit(
+                    _worker,
+                    t.scenario,
+                    t.case,
+                    t.key,
+                    t.allocator,
+                    duration,
+                    out_dir if t.save else None,
+                    q,
+                    keep_results,
+                ): t
                 for t in tasks
             }
             pending = set(futures)
@@ -263,26 +312,41 @@ def run_tasks(tasks: list[Task], out_dir: str | None = None, duration: float | N
     return results
 
 
-def run_cases(s: Scenario, names: Iterable[str], out_dir: str | None = None,
-              allocator: str | None = None, duration: float | None = None,
-              workers: int | None = None, progress: Progress | None = None,
-              keep_results: bool = False) -> dict[str, CaseResult]:
+def run_cases(
+    s: Scenario,
+    names: Iterable[str],
+    out_dir: str | None = None,
+    allocator: str | None = None,
+    duration: float | None = None,
+    workers: int | None = None,
+    progress: Progress | None = None,
+    keep_results: bool = False,
+) -> dict[str, CaseResult]:
     """Run the distinct cases among ``names`` in parallel and return them by name; a case with
     ``same_as`` gets the result of its target (one simulation for both)."""
     names = list(names)
     distinct: list[str] = []
     for n in names:
-        target = s.resolved(s.case(n)).name
-        if target not in distinct:
-            distinct.append(target)
-    results = run_tasks([Task(n, s, n, allocator) for n in distinct], out_dir, duration,
-                        workers, progress, keep_results)
+        simulated = s.resolved(s.case(n)).name
+        if simulated not in distinct:
+            distinct.append(simulated)
+    results = run_tasks(
+        [Task(n, s, n, allocator) for n in distinct],
+        out_dir,
+        duration,
+        workers,
+        progress,
+        keep_results,
+    )
     out: dict[str, CaseResult] = {}
     for n in names:
         spec = s.case(n)
         target = results[s.resolved(spec).name]
-        out[n] = target if target.name == n else CaseResult(
-            n, spec, target.metrics, target.npz, target.wall_time, target.result)
+        out[n] = (
+            target
+            if target.name == n
+            else CaseResult(n, spec, target.metrics, target.npz, target.wall_time, target.result)
+        )
     return out
 
 
@@ -299,8 +363,10 @@ def _drain(q: Any, progress: Progress | None) -> None:
 
 def metrics_table(results: Mapping[str, CaseResult]) -> str:
     """A plain-text table of the main metrics of each case."""
-    head = (f"{'case':<42} {'int |E|^2 dt [m^2 s]':>21} {'int sum F^2 dt [N^2 s]':>23} "
-            f"{'max F [N]':>9} {'max |E| [mm]':>12} {'infeas.':>7} {'fallb.':>6}")
+    head = (
+        f"{'case':<42} {'int |E|^2 dt [m^2 s]':>21} {'int sum F^2 dt [N^2 s]':>23} "
+        f"{'max F [N]':>9} {'max |E| [mm]':>12} {'infeas.':>7} {'fallb.':>6}"
+    )
     lines = [head, "-" * len(head)]
     for name, r in results.items():
         m = r.metrics

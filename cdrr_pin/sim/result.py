@@ -21,8 +21,22 @@ STATUS_NAMES = ("optimal", "fallback", "infeasible", "unconstrained", "inaccurat
 STATUS_CODES = {name: code for code, name in enumerate(STATUS_NAMES)}
 
 _ARRAYS = (
-    "t", "q", "v", "q_des", "v_des", "a_des", "hand", "hand_des", "tau_cmd", "tau_applied",
-    "tensions", "disturbance", "status", "margin", "residual", "plant_index",
+    "t",
+    "q",
+    "v",
+    "q_des",
+    "v_des",
+    "a_des",
+    "hand",
+    "hand_des",
+    "tau_cmd",
+    "tau_applied",
+    "tensions",
+    "disturbance",
+    "status",
+    "margin",
+    "residual",
+    "plant_index",
 )
 
 
@@ -71,8 +85,13 @@ class SimResult:
         """E = X − X_des per step (k, 3) [m]."""
         return self.hand - self.hand_des
 
-    def metrics(self, track_from: float = 3.0, track_to: float | None = None,
-                tension_from: float = 0.0, tension_to: float | None = None) -> dict[str, float]:
+    def metrics(
+        self,
+        track_from: float = 3.0,
+        track_to: float | None = None,
+        tension_from: float = 0.0,
+        tension_to: float | None = None,
+    ) -> dict[str, float]:
         """The paper's two integrals and the evidence around them.
 
         * ``tracking_integral`` = ∫ (E_x² + E_y² + E_z²) dt over [track_from, track_to]
@@ -123,8 +142,7 @@ class SimResult:
         arrays["status_names"] = np.array(STATUS_NAMES)
         arrays["meta"] = np.array(json.dumps(self.meta, default=str))
         try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp",
-                                       dir=target.parent)
+            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
         except OSError as exc:
             raise OutputError(f"cannot write {target}: {exc.strerror or exc}") from None
         try:
@@ -151,5 +169,9 @@ class SimResult:
     def truncated(self, steps: int) -> SimResult:
         """The first ``steps`` samples (used to keep what a diverging run computed)."""
         kwargs: dict[str, Any] = {name: getattr(self, name)[:steps] for name in _ARRAYS}
-        return SimResult(**kwargs, lower_limits=self.lower_limits,
-                         upper_limits=self.upper_limits, meta=dict(self.meta))
+        return SimResult(
+            **kwargs,
+            lower_limits=self.lower_limits,
+            upper_limits=self.upper_limits,
+            meta=dict(self.meta),
+        )

@@ -13,6 +13,7 @@ active for ``start <= t < end`` [s].
 
 from __future__ import annotations
 
+import itertools
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
@@ -93,7 +94,7 @@ class MassScaleSchedule(PlantSchedule):
         self.windows = [Window(float(a), float(b)) for a, b, _ in windows]
         self.scales = [float(s) for _, _, s in windows]
         order = sorted(range(len(self.windows)), key=lambda i: self.windows[i].start)
-        for i, j in zip(order, order[1:]):
+        for i, j in itertools.pairwise(order):
             if self.windows[j].start < self.windows[i].end:
                 raise InvalidArgument(
                     f"mass-scale windows overlap: {self.windows[i]} and {self.windows[j]}"
@@ -112,7 +113,8 @@ class MassScaleSchedule(PlantSchedule):
 
     def describe(self) -> str:
         return ", ".join(
-            f"masses x{s:g} in [{w.start:g}, {w.end:g}) s" for w, s in zip(self.windows, self.scales)
+            f"masses x{s:g} in [{w.start:g}, {w.end:g}) s"
+            for w, s in zip(self.windows, self.scales)
         )
 
 
@@ -166,8 +168,10 @@ class WindowedDisturbance(DisturbanceSchedule):
 
     def values(self, t: FloatArray, ncables: int) -> FloatArray:
         t = np.asarray(t, dtype=np.float64)
-        direction = np.broadcast_to(self.direction, (ncables,)) if self.direction.ndim == 0 else (
-            self.direction
+        direction = (
+            np.broadcast_to(self.direction, (ncables,))
+            if self.direction.ndim == 0
+            else (self.direction)
         )
         if direction.shape != (ncables,):
             raise InvalidArgument(
@@ -198,6 +202,9 @@ def cosine_disturbance(
     """
     w = float(frequency)
     return WindowedDisturbance(
-        start, end, lambda t: np.cos(w * t), amplitude,
+        start,
+        end,
+        lambda t: np.cos(w * t),
+        amplitude,
         label=f"Omega = {np.asarray(amplitude).tolist()} cos({w:g} t) N in [{start:g}, {end:g}) s",
     )

@@ -1,0 +1,216 @@
+"""`cdrr-pin reproduce` and `cdrr-pin run` in reduced mode: files, metrics, figures, errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cdrr_pin import errors
+from cdrr_pin.cli import main
+from cdrr_pin.scenario import reproduce as rep
+from cdrr_pin.scenario.config import load_paper_scenario
+from cdrr_pin.sim import SimResult, trapezoid
+
+PNG = b"\x89PNG\r\n\x1a\n"
+SHORT = 0.3  # [s] of simulated time per case
+
+
+@pytest.fixture(scope="module")
+def short_scenario():
+    # Track from t = 0 so that the short runs have a non-empty tracking window.
+    return load_paper_scenario().with_changes(track_from=0.0)
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory, short_scenario):
+    out = tmp_path_factory.mktemp("results")
+    summary = rep.reproduce(
+        out,
+        duration=SHORT,
+        sensitivity=False,
+        figures=True,
+        workers=2,
+        scenario=short_scenario,
+        log=lambda s: None,
+        show_progress=False,
+    )
+    return out, summary
+
+
+def test_files_and_metrics_of_every_case(reproduced):
+    out, summary = reproduced
+    data = json.loads((out / "metrics.json").read_text())
+    assert set(data) == set(rep.PAPER_CASES)
+    for name, m in data.items():
+        assert m["tracking_integral"] > 0 and m["tension_integral"] > 0, name
+        assert (out / f"{name}.npz").is_file()
+    # Table IV reuses the runs of 6.1.2 and 6.2.1 (identical inputs).
+    assert data["6.3_lyapunov"]["tension_integral"] == data["6.1.2_lyapunov"]["tension_integral"]
+    assert not list(out.glob(".staging-*")) and not list(out.glob("*.tmp"))
+    assert "Table III" in summary["tables"] and "Table IV" in summary["tables"]
+
+
+def test_metrics_recomputed_from_the_npz(reproduced):
+    out, _ = reproduced
+    data = json.loads((out / "metrics.json").read_text())
+    for name in ("6.1.1_lyapunov", "6.2.1_computed_torque_like"):
+        with np.load(out / f"{name}.npz") as f:
+            t, hand, hand_des, tensions = f["t"], f["hand"], f["hand_des"], f["tensions"]
+        err2 = ((hand - hand_des) ** 2).sum(axis=1)
+        track = np.sum(0.5 * (err2[1:] + err2[:-1]) * np.diff(t))  # window [0, end]
+        f2 = (tensions**2).sum(axis=1)
+        assert data[name]["tracking_integral"] == pytest.approx(track, rel=1e-12)
+        assert data[name]["tension_integral"] == pytest.approx(trapezoid(f2, t), rel=1e-12)
+        assert t[-1] == pytest.approx(SHORT)
+
+
+def test_figures_are_valid_pngs(reproduced):
+    out, _ = reproduced
+    pngs = sorted(out.glob("*.png"))
+    names = {p.name.split("_")[0] for p in pngs}
+    assert {
+        "fig02",
+        "fig04a",
+        "fig04b",
+        "fig05",
+        "fig06a",
+        "fig06b",
+        "fig07",
+        "fig09",
+        "fig10",
+        "fig11",
+        "fig12",
+        "fig13",
+        "fig14",
+        "fig15",
+    } <= names
+    for p in pngs:
+        data = p.read_bytes()
+        assert data.startswith(PNG) and len(data) > 5000, p.name
+
+
+def test_interval_allocator_gives_the_same_tables(reproduced, tmp_path, short_scenario):
+    out, _ = reproduced
+    osqp = json.loads((out / "metrics.json").read_text())
+    summary = rep.reproduce(
+        tmp_path,
+        allocator="interval",
+        duration=SHORT,
+        sensitivity=False,
+        figures=False,
+        workers=2,
+        scenario=short_scenario,
+        log=lambda s: None,
+        show_progress=False,
+    )
+    for name in rep.PAPER_CASES:
+        for key in ("tracking_integral", "tension_integral", "max_tension"):
+            assert summary["metrics"][name][key] == pytest.approx(osqp[name][key], rel=1e-6), (
+                name,
+                key,
+            )
+        assert summary["metrics"][name]["allocator"] == "interval"
+        assert osqp[name]["allocator"] == "osqp"
+
+
+def test_running_twice_overwrites_cleanly(tmp_path, short_scenario):
+    kwargs = dict(
+        duration=0.05,
+        sensitivity=False,
+        figures=False,
+        workers=2,
+        scenario=short_scenario,
+        log=lambda s: None,
+        show_progress=False,
+    )
+    rep.reproduce(tmp_path, **kwargs)
+    first = sorted(p.name for p in tmp_path.iterdir())
+    rep.reproduce(tmp_path, **kwargs)
+    assert sorted(p.name for p in tmp_path.iterdir()) == first
+    assert not [n for n in first if n.startswith(".")]
+
+
+def test_unwritable_out_is_refused_before_running(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    with pytest.raises(errors.OutputError, match=r"cannot write results to .*a_file/out.*--out"):
+        rep.reproduce(blocker / "out", duration=0.05, log=lambda s: None, show_progress=False)
+    # The CLI turns it into a message and exit code 2, no traceback.
+    code = main(["reproduce", "--out", str(blocker / "out"), "--duration", "0.05"])
+    assert code == 2
+
+
+def test_interrupted_run_leaves_no_partial_files(tmp_path, short_scenario, monkeypatch):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rep, "make_figures", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        rep.reproduce(
+            tmp_path,
+            duration=0.05,
+            sensitivity=False,
+            figures=True,
+            workers=2,
+            scenario=short_scenario,
+            log=lambda s: None,
+            show_progress=False,
+        )
+    leftovers = [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]
+    assert leftovers == []
+    for npz in tmp_path.glob("*.npz"):  # whatever is there is complete
+        assert SimResult.load(npz).t.size > 0
+    json.loads((tmp_path / "metrics.json").read_text())
+
+
+def test_run_command_on_a_user_scenario(tmp_path):
+    scenario = tmp_path / "mine.toml"
+    scenario.write_text("""
+duration = 0.2
+[metrics]
+track_from = 0.0
+[simulation]
+allocator = "interval"
+[disturbance]
+kind = "constant"
+amplitude = [1.0, 0.0, 0.0, 2.0]
+start = 0.05
+end = 0.1
+[controllers.pd]
+kind = "pd_gravity"
+kp = 60.0
+kd = 60.0
+[[cases]]
+name = "pd_disturbed"
+controller = "pd"
+disturbance = true
+""")
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [sys.executable, "-m", "cdrr_pin", "run", str(scenario), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "pd_disturbed" in proc.stdout
+    result = SimResult.load(out / "pd_disturbed.npz")
+    on = (result.t >= 0.05) & (result.t < 0.1)
+    np.testing.assert_array_equal(
+        result.disturbance[on], np.tile([1.0, 0.0, 0.0, 2.0], (on.sum(), 1))
+    )
+    assert not result.disturbance[~on].any()
+    assert json.loads((out / "metrics.json").read_text())["pd_disturbed"]["npz"] == (
+        "pd_disturbed.npz"
+    )
+
+
+def test_run_command_reports_an_invalid_scenario(tmp_path, capsys):
+    scenario = tmp_path / "bad.toml"
+    scenario.write_text("duration = 0\n[controllers.a]\nkind = 'pd_gravity'\n")
+    assert main(["run", str(scenario)]) == 2
+    assert "key 'duration': expected a number > 0" in capsys.readouterr().err

@@ -1,0 +1,172 @@
+"""Scenario files: the shipped paper scenario and clear errors for invalid ones."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import pytest
+
+from cdrr_pin import errors, paper
+from cdrr_pin.control import CONTROLLER_PARAMETERS
+from cdrr_pin.scenario.config import load_paper_scenario, load_scenario, paper_scenario_path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:
+    import tomli as tomllib
+
+
+def test_paper_scenario_has_the_papers_values():
+    s = load_paper_scenario()
+    assert s.duration == 10.0
+    assert s.q0 == pytest.approx(tuple(paper.PHI0))
+    assert s.uncertainty == ((2.0, 3.0, 1.1),)
+    assert (s.disturbance.kind, s.disturbance.amplitude, s.disturbance.frequency) == (
+        "cosine",
+        6.0,
+        0.5,
+    )
+    assert (s.disturbance.start, s.disturbance.end) == (8.0, 9.0)
+    assert (s.track_from, s.tension_from) == (3.0, 0.0)
+    for label in ("lyapunov", "computed_torque_like", "computed_torque_like_compensated"):
+        assert s.controllers[label].params["kp"] == 90.0
+        assert s.controllers[label].params["kd"] == 90.0
+    assert s.dt == 1e-4 and s.integrator == "rk4" and s.allocator == "osqp"
+
+
+def test_paper_scenario_repeats_the_documented_controller_defaults():
+    # The scenario is the one place parameters are read from; it must not drift from the
+    # documented defaults of cdrr_pin.control without someone noticing.
+    s = load_paper_scenario()
+    for spec in s.controllers.values():
+        defaults = CONTROLLER_PARAMETERS[spec.kind]
+        for key, value in spec.params.items():
+            default = defaults[key]
+            if isinstance(default, tuple | list):
+                assert list(value) == pytest.approx(list(default)), (spec.label, key)
+            else:
+                assert value == pytest.approx(float(default)), (spec.label, key)
+
+
+def test_every_paper_parameter_line_is_commented():
+    """Each value line carries its source: a comment on the line or in the block just above."""
+    text = paper_scenario_path().read_text()
+    assert tomllib.loads(text)["simulation"]["dt"] == 1e-4
+    structural = (
+        "name",
+        "controller",
+        "uncertainty",
+        "disturbance",
+        "same_as",
+        "kp",
+        "kd",
+        "kind",
+        "description",
+    )
+    previous = ""
+    for line in text.splitlines():
+        stripped = line.strip()
+        is_value = "=" in stripped and not stripped.startswith(("#", "["))
+        if is_value and not stripped.startswith(structural):
+            assert "#" in stripped or previous.startswith("#"), (
+                f"parameter without a source comment: {line!r}"
+            )
+        if stripped:
+            previous = stripped
+
+
+BASE = """
+duration = 1.0
+[simulation]
+dt = 1e-4
+[controllers.pd]
+kind = "pd_gravity"
+kp = 90.0
+kd = 90.0
+[[cases]]
+name = "one"
+controller = "pd"
+"""
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "pattern"),
+    [
+        ("duration = 1.0", "duration = -1.0", r"key 'duration': expected a number > 0"),
+        ("duration = 1.0", 'duration = "long"', r"key 'duration': expected a number"),
+        ("dt = 1e-4", "dt = 0", r"key 'simulation.dt': expected a number > 0"),
+        ("dt = 1e-4", "dt = 2.0", r"'simulation.dt': expected a step shorter than duration"),
+        (
+            "dt = 1e-4",
+            'dt = 1e-4\nintegrator = "leapfrog"',
+            r"'simulation.integrator': expected one of \['rk4', 'euler'\]",
+        ),
+        ("dt = 1e-4", 'dt = 1e-4\nallocator = "magic"', r"'simulation.allocator': expected"),
+        ("dt = 1e-4", "dt = 1e-4\nspeed = 3", r"'simulation.speed': unknown key"),
+        ('kind = "pd_gravity"', 'kind = "fuzzy"', r"'controllers.pd.kind': expected one of"),
+        (
+            "kp = 90.0",
+            "kp = 90.0\nepsilon = 1.0",
+            r"'controllers.pd.epsilon': unknown parameter for 'pd_gravity'",
+        ),
+        ("kp = 90.0", 'kp = [90.0, "a"]', r"'controllers.pd.kp': expected a list of numbers"),
+        ('controller = "pd"', 'controller = "lqr"', r"'cases\[0\].controller': expected one of"),
+        (
+            "duration = 1.0",
+            "duration = 1.0\n[uncertainty]\nwindows = [{start = 2.0, end = 1.0, mass_scale = 1.1}]",
+            r"'uncertainty.windows\[0\].end': expected end > start",
+        ),
+        (
+            "duration = 1.0",
+            "duration = 1.0\n[uncertainty]\nwindows = [{start = 0.2, end = 0.5, mass_scale = -1}]",
+            r"'uncertainty.windows\[0\].mass_scale': expected a number > 0",
+        ),
+        (
+            "duration = 1.0",
+            'duration = 1.0\n[disturbance]\nkind = "cosine"\namplitude = 6.0',
+            r"'disturbance.start': missing; expected a number",
+        ),
+        (
+            "duration = 1.0",
+            "duration = 1.0\n[trajectory]\nb0 = 0.0",
+            r"'trajectory.b0': expected a number > 0",
+        ),
+        (
+            "duration = 1.0",
+            'duration = 1.0\n[trajectory]\nmode = "fast"',
+            r"'trajectory.mode': expected one of",
+        ),
+        (
+            "duration = 1.0",
+            "duration = 1.0\n[initial]\nq0_deg = [1, 2, nan]",
+            r"'initial.q0_deg': expected finite numbers",
+        ),
+        ("duration = 1.0", "duration = 1.0\nextra = 1", r"key 'extra': unknown key"),
+    ],
+)
+def test_invalid_scenarios_name_the_key(tmp_path, old, new, pattern):
+    assert old in BASE
+    path = tmp_path / "s.toml"
+    path.write_text(BASE.replace(old, new, 1))
+    with pytest.raises(errors.ScenarioError, match=pattern) as info:
+        load_scenario(path)
+    assert "s.toml" in str(info.value)
+
+
+def test_valid_minimal_scenario_and_defaults(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(BASE)
+    s = load_scenario(path)
+    assert s.urdf is None and s.cables is None  # the paper's arm
+    assert s.planner.rho == pytest.approx(math.radians(10.0))
+    assert [c.name for c in s.cases] == ["one"]
+
+
+def test_missing_and_broken_files(tmp_path):
+    with pytest.raises(errors.ScenarioError, match=r"nope\.toml.*cannot read"):
+        load_scenario(tmp_path / "nope.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("duration = [")
+    with pytest.raises(errors.ScenarioError, match=r"bad\.toml.*not valid TOML"):
+        load_scenario(bad)
