@@ -84,9 +84,16 @@ class StabilityCheck:
     fast_eigenvalue: float
 
 
-def _linearise(controller: Controller, robot: CableRobot, t: float, q: FloatArray,
-               v: FloatArray, q_d: FloatArray, v_d: FloatArray,
-               a_d: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+def _linearise(
+    controller: Controller,
+    robot: CableRobot,
+    t: float,
+    q: FloatArray,
+    v: FloatArray,
+    q_d: FloatArray,
+    v_d: FloatArray,
+    a_d: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     n = q.size
     h = 1e-7
     stiff = np.zeros((n, n))
@@ -94,10 +101,14 @@ def _linearise(controller: Controller, robot: CableRobot, t: float, q: FloatArra
     for j in range(n):
         e = np.zeros(n)
         e[j] = h
-        stiff[:, j] = -(controller.torque(t, q + e, v, q_d, v_d, a_d)
-                        - controller.torque(t, q - e, v, q_d, v_d, a_d)) / (2 * h)
-        damp[:, j] = -(controller.torque(t, q, v + e, q_d, v_d, a_d)
-                       - controller.torque(t, q, v - e, q_d, v_d, a_d)) / (2 * h)
+        stiff[:, j] = -(
+            controller.torque(t, q + e, v, q_d, v_d, a_d)
+            - controller.torque(t, q - e, v, q_d, v_d, a_d)
+        ) / (2 * h)
+        damp[:, j] = -(
+            controller.torque(t, q, v + e, q_d, v_d, a_d)
+            - controller.torque(t, q, v - e, q_d, v_d, a_d)
+        ) / (2 * h)
     return robot.mass_matrix(q), stiff, damp
 
 
@@ -110,8 +121,9 @@ def _spectral_radius(m_inv: FloatArray, stiff: FloatArray, damp: FloatArray, dt:
     return float(np.abs(np.linalg.eigvals(closed)).max())
 
 
-def check_time_step(controller: Controller, robot: CableRobot, trajectory: Trajectory,
-                    dt: float) -> StabilityCheck:
+def check_time_step(
+    controller: Controller, robot: CableRobot, trajectory: Trajectory, dt: float
+) -> StabilityCheck:
     """Linearised stability of the sampled closed loop (see :class:`StabilityCheck`).
 
     Probes the controller at the first and the last sample of the reference (its gains may
@@ -124,9 +136,10 @@ def check_time_step(controller: Controller, robot: CableRobot, trajectory: Traje
         for k in (0, len(trajectory.t) - 1):
             t = float(trajectory.t[k])
             q_d, v_d, a_d = trajectory.q[k], trajectory.v[k], trajectory.a[k]
-            mass, stiff, damp = _linearise(controller, robot, t, q_d.copy(), v_d.copy(), q_d,
-                                           v_d, a_d)
-            m_inv = np.linalg.inv(mass)
+            mass, stiff, damp = _linearise(
+                controller, robot, t, q_d.copy(), v_d.copy(), q_d, v_d, a_d
+            )
+            m_inv: FloatArray = np.asarray(np.linalg.inv(mass), dtype=np.float64)
             fast = max(fast, float(np.abs(np.linalg.eigvals(m_inv @ damp)).max()))
             worst = max(worst, _spectral_radius(m_inv, stiff, damp, dt))
             lo, hi = 0.0, 1.0
@@ -207,9 +220,7 @@ class Simulation:
         self.trajectory = trajectory
         n = self.robot.nq
         if trajectory.q.shape[1] != n:
-            raise InvalidArgument(
-                f"trajectory has {trajectory.q.shape[1]} joints, the robot {n}"
-            )
+            raise InvalidArgument(f"trajectory has {trajectory.q.shape[1]} joints, the robot {n}")
         self.q0 = np.array(trajectory.q[0] if q0 is None else q0, dtype=np.float64)
         self.v0 = np.zeros(n) if v0 is None else np.array(v0, dtype=np.float64)
         if self.q0.shape != (n,) or self.v0.shape != (n,):
@@ -251,7 +262,7 @@ class Simulation:
         """
         traj = self.trajectory
         total = len(traj.t) - 1
-        steps = total if duration is None else int(round(duration / self.dt))
+        steps = total if duration is None else round(duration / self.dt)
         if steps < 1 or steps > total:
             raise InvalidArgument(
                 f"duration must be within the reference's (0, {total * self.dt:g}] s, "
@@ -260,92 +271,101 @@ class Simulation:
         self.controller.reset()
         self.allocator.reset()
         dt = self.dt
-        n, m = self.robot.nq, self.robot.ncables
+        m = self.robot.ncables
         k_all = steps + 1
-        t_grid = np.arange(k_all) * dt
+        t_grid = np.arange(k_all, dtype=np.float64)
+        t_grid *= dt  # t_k = k dt [s]
         omega_all = self.disturbance.values(t_grid, m)
-        omega_on = np.any(omega_all != 0.0, axis=1)
-        plants = self.schedule.plants()
+        omega_on: list[bool] = np.any(omega_all != 0.0, axis=1).tolist()
         plant_idx = self.schedule.index(t_grid).astype(np.int8)
-        models = [(p.model, p.data) for p in plants]
+        # the plant's own Pinocchio data, so that nothing else the robot does can touch it
+        models = [(p.model, p.model.createData()) for p in self.schedule.plants()]
+        plant_of: list[int] = plant_idx.tolist()
         geo = self.robot.cable_geometry
         geo_model, geo_data = self.robot.model, self.robot.model.createData()
 
-        q_rec = np.empty((k_all, n))
-        v_rec = np.empty((k_all, n))
-        tau_cmd = np.empty((k_all, n))
-        tau_app = np.empty((k_all, n))
+        # Per-step records are appended to lists (one cheap call each) and stacked once at the
+        # end: the state arrays are new objects every step, never modified after they are made.
+        # The tensions are copied into a preallocated array, since an allocator may hand out a
+        # buffer it reuses.
+        q_rec: list[FloatArray] = []
+        v_rec: list[FloatArray] = []
+        tau_rec: list[FloatArray] = []
+        app_rec: list[FloatArray] = []
+        allocs: list[Any] = []
         f_rec = np.empty((k_all, m))
-        status = np.empty(k_all, dtype=np.int8)
-        margin = np.empty(k_all)
-        residual = np.empty(k_all)
-        codes = STATUS_CODES
 
-        q_d_all, v_d_all, a_d_all = traj.q, traj.v, traj.a
         torque = self.controller.torque
         solve = self.allocator.solve
         structure = geo.structure_matrix
         aba = pin.aba
         rk4 = self.integrator == "rk4"
         stage = self.cable_update == "stage"
-        h2, h6 = 0.5 * dt, dt / 6.0
+        # step constants as arrays: array * array is about half the cost of float * array
+        n = self.robot.nv
+        h2, dts = np.full(n, 0.5 * dt), np.full(n, dt)
+        h6, c2 = np.full(n, dt / 6.0), np.full(n, dt * dt / 6.0)
+        limit2 = DIVERGENCE_SPEED**2
         q = self.q0.copy()
         v = self.v0.copy()
         every = max(1, k_all // 100)
         diverged: tuple[int, str] | None = None
+        references = zip(traj.q[:k_all], traj.v[:k_all], traj.a[:k_all], strict=True)
         started = time.perf_counter()
 
-        for k in range(k_all):
-            t = k * dt
+        for k, (q_d, v_d, a_d) in enumerate(references):
             a_mat = structure(geo_model, geo_data, q)
-            tau = torque(t, q, v, q_d_all[k], v_d_all[k], a_d_all[k])
+            tau = torque(k * dt, q, v, q_d, v_d, a_d)
             alloc = solve(a_mat, tau)
             f = alloc.tensions
-            if omega_on[k]:
-                f_applied = f + omega_all[k]
-            else:
-                f_applied = f
-            applied = a_mat @ f_applied
-            q_rec[k] = q
-            v_rec[k] = v
-            tau_cmd[k] = tau
-            tau_app[k] = applied
             f_rec[k] = f
-            status[k] = codes[alloc.status]
-            margin[k] = alloc.margin
-            residual[k] = alloc.residual
+            f_applied = f + omega_all[k] if omega_on[k] else f
+            applied = a_mat.dot(f_applied)
+            q_rec.append(q)
+            v_rec.append(v)
+            tau_rec.append(tau)
+            app_rec.append(applied)
+            allocs.append(alloc)
             if k == steps:
                 break
-            model, data = models[plant_idx[k]]
+            model, data = models[plant_of[k]]
             if rk4:
+                # Classical RK4 on (q, v), rewritten so that q needs no stage velocities:
+                # q⁺ = q + h v + h²/6 (k1 + k2 + k3), v⁺ = v + h/6 (k1 + 2 k2 + 2 k3 + k4).
+                hv = h2 * v
+                q2 = q + hv
+                k1 = aba(model, data, q, v, applied)
+                v2 = v + h2 * k1
+                q3 = q + h2 * v2
                 if stage:
-                    k1 = aba(model, data, q, v, applied)
-                    q2 = q + h2 * v
-                    v2 = v + h2 * k1
-                    k2 = aba(model, data, q2, v2, structure(geo_model, geo_data, q2) @ f_applied)
-                    q3 = q + h2 * v2
+                    k2 = aba(model, data, q2, v2, structure(geo_model, geo_data, q2).dot(f_applied))
                     v3 = v + h2 * k2
-                    k3 = aba(model, data, q3, v3, structure(geo_model, geo_data, q3) @ f_applied)
-                    q4 = q + dt * v3
-                    v4 = v + dt * k3
-                    k4 = aba(model, data, q4, v4, structure(geo_model, geo_data, q4) @ f_applied)
+                    q4 = q + dts * v3
+                    k3 = aba(model, data, q3, v3, structure(geo_model, geo_data, q3).dot(f_applied))
+                    v4 = v + dts * k3
+                    k4 = aba(model, data, q4, v4, structure(geo_model, geo_data, q4).dot(f_applied))
                 else:
-                    k1 = aba(model, data, q, v, applied)
-                    v2 = v + h2 * k1
-                    k2 = aba(model, data, q + h2 * v, v2, applied)
+                    k2 = aba(model, data, q2, v2, applied)
                     v3 = v + h2 * k2
-                    k3 = aba(model, data, q + h2 * v2, v3, applied)
-                    v4 = v + dt * k3
-                    k4 = aba(model, data, q + dt * v3, v4, applied)
-                q = q + h6 * (v + 2.0 * (v2 + v3) + v4)
-                v = v + h6 * (k1 + 2.0 * (k2 + k3) + k4)
+                    k3 = aba(model, data, q3, v3, applied)
+                    v4 = v + dts * k3
+                    k4 = aba(model, data, q + dts * v3, v4, applied)
+                s23 = k2 + k3
+                s123 = k1 + s23
+                q = q2 + hv + c2 * s123
+                v = v + h6 * (s123 + s23 + k4)
             else:
-                v = v + dt * aba(model, data, q, v, applied)
-                q = q + dt * v
-            speed2 = float(v @ v) + float(q @ q)
-            if not speed2 < DIVERGENCE_SPEED**2:
-                diverged = (k + 1, "non-finite state" if not math.isfinite(speed2)
-                            else f"joint rate above {DIVERGENCE_SPEED:g} rad/s")
+                v = v + dts * aba(model, data, q, v, applied)
+                q = q + dts * v
+            # every stage derivative enters v⁺, so a finite v⁺ below the limit means a finite,
+            # bounded step (q⁺ is then finite too)
+            if not v.dot(v) < limit2:
+                diverged = (
+                    k + 1,
+                    "non-finite state"
+                    if not np.isfinite(v).all()
+                    else f"joint rate above {DIVERGENCE_SPEED:g} rad/s",
+                )
                 break
             if progress is not None and k % every == 0:
                 progress(k / steps)
@@ -353,10 +373,26 @@ class Simulation:
         if progress is not None and diverged is None:
             progress(1.0)
 
-        kept = k_all if diverged is None else diverged[0]
+        kept = len(allocs)  # samples 0..k: the diverged state itself is not recorded
+        codes = STATUS_CODES
+        status = np.array([codes[a.status] for a in allocs], dtype=np.int8)
+        margin = np.array([a.margin for a in allocs], dtype=np.float64)
+        residual = np.array([a.residual for a in allocs], dtype=np.float64)
         result = self._result(
-            kept, t_grid, q_rec, v_rec, tau_cmd, tau_app, f_rec, omega_all, status, margin,
-            residual, plant_idx, wall, steps,
+            kept,
+            t_grid,
+            np.array(q_rec),
+            np.array(v_rec),
+            np.array(tau_rec),
+            np.array(app_rec),
+            f_rec[:kept],
+            omega_all,
+            status,
+            margin,
+            residual,
+            plant_idx,
+            wall,
+            steps,
         )
         if diverged is not None:
             step, why = diverged
@@ -366,16 +402,31 @@ class Simulation:
             where = f"; the {step} samples computed are saved in {saved}" if saved else ""
             exc = SimulationDiverged(
                 f"simulation diverged at step {step} (t = {step * dt:.6g} s): {why}{where}",
-                step=step, time=step * dt, partial_path=saved,
+                step=step,
+                time=step * dt,
+                partial_path=saved,
             )
             exc.result = result  # type: ignore[attr-defined]
             raise exc
         return result
 
-    def _result(self, kept: int, t_grid: FloatArray, q: FloatArray, v: FloatArray,
-                tau_cmd: FloatArray, tau_app: FloatArray, f: FloatArray, omega: FloatArray,
-                status: NDArray[np.int8], margin: FloatArray, residual: FloatArray,
-                plant_idx: NDArray[np.int8], wall: float, steps: int) -> SimResult:
+    def _result(
+        self,
+        kept: int,
+        t_grid: FloatArray,
+        q: FloatArray,
+        v: FloatArray,
+        tau_cmd: FloatArray,
+        tau_app: FloatArray,
+        f: FloatArray,
+        omega: FloatArray,
+        status: NDArray[np.int8],
+        margin: FloatArray,
+        residual: FloatArray,
+        plant_idx: NDArray[np.int8],
+        wall: float,
+        steps: int,
+    ) -> SimResult:
         traj = self.trajectory
         robot = self.robot
         hand = hand_positions(robot, q[:kept])
