@@ -306,3 +306,26 @@ def test_shipped_file_parses_with_its_comments():
     # Anchor distances from the shoulder are four of Table I's E_i (E_3, E_4 swapped).
     dist = [np.linalg.norm(c["anchor"]) for c in data["cable"]]
     np.testing.assert_allclose(dist, [0.6, 0.9, 0.5, 1.4], atol=0.01)
+
+
+def test_closure_margin_along_the_planned_paper_motion(paper_robot):
+    """Every configuration of the planned paper motion: rank 3, margin ≥ 0.05, cables ≥ 0.2 m,
+    and the minimum-norm tensions for gravity plus the motion's inverse dynamics stay small."""
+    from cdrr_pin.allocation import LambdaIntervalAllocator
+    from cdrr_pin.planning import paper_hand_path, plan
+
+    traj = plan(paper_robot, paper_hand_path(paper_robot), paper.PHI0, 10.0, 0.01)
+    alloc = LambdaIntervalAllocator(1.0, 150.0)
+    margins, shortest, peak = [], np.inf, 0.0
+    for q, v, a in zip(traj.q, traj.v, traj.a):
+        lengths, _, mat = paper_robot.cable_kinematics(q)
+        report = wrench_closure(mat)
+        assert report.rank == 3
+        margins.append(report.margin)
+        shortest = min(shortest, lengths.min())
+        result = alloc.solve(mat, paper_robot.inverse_dynamics(q, v, a))
+        assert result.ok
+        peak = max(peak, result.tensions.max())
+    assert min(margins) >= 0.05, min(margins)
+    assert shortest >= 0.2, shortest
+    assert peak <= 20.0, peak  # DESIGN.md §2 reports 12.6 N for this geometry with F ≥ 1 N
