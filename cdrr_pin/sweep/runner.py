@@ -1,0 +1,234 @@
+"""Run a sweep: submit the runs that have no record yet, store each one as it finishes.
+
+The loop keeps ``executor.slots`` runs in flight and submits the next one when one finishes,
+so the same loop drives a local pool and a Dask cluster, and an interruption (Ctrl-C,
+SIGTERM) loses nothing: the runs in flight are finished and stored, then the sweep stops and
+a rerun of the same command does the rest.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+from cdrr_pin.sweep.config import Sweep
+from cdrr_pin.sweep.executor import Executor, LocalExecutor
+from cdrr_pin.sweep.samples import sample_parameters
+from cdrr_pin.sweep.store import ResultStore
+from cdrr_pin.sweep.task import SweepTask, run_task, task_key
+
+
+class SweepProgress:
+    """done/total, runs per second and simulated seconds per wall second, on stderr.
+
+    Redrawn in place on a terminal; a line every ``step`` (fraction of the total) otherwise.
+    """
+
+    def __init__(
+        self,
+        total: int,
+        already: int,
+        stream: TextIO | None = None,
+        label: str = "sweep",
+        step: float = 0.05,
+    ) -> None:
+        self.total = total
+        self.done = already
+        self.already = already
+        self.failed = 0
+        self.simulated = 0.0
+        self.stream = stream if stream is not None else sys.stderr
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.label = label
+        self.step = step
+        self.started = time.perf_counter()
+        self._next = already / max(total, 1) + step
+
+    def start(self, note: str) -> None:
+        """Print the first line: what runs where."""
+        print(
+            f"{self.label}: {self.total - self.already} of {self.total} runs to do "
+            f"({self.already} already stored); {note}",
+            file=self.stream,
+            flush=True,
+        )
+
+    def update(self, record: dict[str, Any]) -> None:
+        """Count one stored record."""
+        self.done += 1
+        self.failed += record.get("status") != "ok"
+        self.simulated += float(record.get("simulated", 0.0))
+        frac = self.done / max(self.total, 1)
+        if self.tty:
+            self.stream.write("\r" + self.line())
+            self.stream.flush()
+        elif frac + 1e-12 >= self._next or self.done == self.total:
+            self._next = frac + self.step
+            print(self.line(), file=self.stream, flush=True)
+
+    def line(self) -> str:
+        """The current status line."""
+        elapsed = max(time.perf_counter() - self.started, 1e-9)
+        frac = self.done / max(self.total, 1)
+        width = 30
+        bar = "#" * round(frac * width)
+        new = self.done - self.already
+        return (
+            f"{self.label} [{bar:<{width}}] {self.done}/{self.total} "
+            f"({100 * frac:5.1f}%), {self.failed} failed, {new / elapsed:.2f} runs/s, "
+            f"{self.simulated / elapsed:.2f} sim s/s, {elapsed:.0f} s"
+        )
+
+    def close(self) -> None:
+        """End the in-place line."""
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+@dataclass
+class SweepOutcome:
+    """What a call of :func:`run_sweep` did.
+
+    Attributes:
+        total: Runs of the sweep (samples × controllers).
+        skipped: Runs that already had a record.
+        executed: Keys of the runs submitted and stored by this call, in completion order.
+        failed: Keys among ``executed`` whose run failed.
+        interrupted: True when the call stopped on an interruption before finishing.
+        wall: Wall time of the call [s].
+        simulated: Simulated time of the executed runs [s].
+    """
+
+    total: int
+    skipped: int
+    executed: list[str] = field(default_factory=list)
+    failed: list[str] = field(default_factory=list)
+    interrupted: bool = False
+    wall: float = 0.0
+    simulated: float = 0.0
+
+    @property
+    def complete(self) -> bool:
+        """Every run of the sweep has a record."""
+        return self.skipped + len(self.executed) == self.total
+
+
+def pending_tasks(sweep: Sweep, done: set[str]) -> list[SweepTask]:
+    """The runs without a record, sample by sample (every controller of sample i together)."""
+    out = []
+    for i in range(sweep.samples):
+        params: dict[str, float] | None = None
+        for c in sweep.controllers:
+            if task_key(i, c) in done:
+                continue
+            params = sample_parameters(sweep, i) if params is None else params
+            out.append(SweepTask(sweep, i, c, params))
+    return out
+
+
+def run_sweep(
+    sweep: Sweep,
+    out: str | Path,
+    executor: Executor | None = None,
+    limit: int | None = None,
+    progress: SweepProgress | bool = True,
+    task_fn: Callable[[SweepTask], dict[str, Any]] = run_task,
+    poll: float = 0.2,
+) -> SweepOutcome:
+    """Run the runs of ``sweep`` that ``out`` does not hold yet and store each record there.
+
+    Args:
+        sweep: The sweep definition.
+        out: Output directory (created; refused if it holds another definition's results).
+        executor: Where to run (default: a :class:`LocalExecutor` on all cores, closed after).
+        limit: Run at most this many of the missing runs, then stop (a partial sweep; a
+            rerun continues). None: all of them.
+        progress: A display, True for the default one on stderr, False for none.
+        task_fn: The function run per task (a picklable module-level function).
+        poll: How often the loop wakes up to notice interruptions [s].
+
+    Returns:
+        What was run; ``outcome.interrupted`` when Ctrl-C/SIGTERM stopped it (the runs in
+        flight were finished and stored first; a second interruption abandons them).
+
+    Raises:
+        OutputError: ``out`` is not usable (see :class:`ResultStore`).
+    """
+    started = time.perf_counter()
+    store = ResultStore(out, sweep)
+    done = store.done()
+    keys = {task_key(i, c) for i in range(sweep.samples) for c in sweep.controllers}
+    todo = pending_tasks(sweep, done)
+    outcome = SweepOutcome(total=sweep.total, skipped=len(keys & done))
+    if limit is not None:
+        todo = todo[: max(limit, 0)]
+    own = executor is None
+    bar: SweepProgress | None
+    if isinstance(progress, SweepProgress):
+        bar = progress
+    elif progress:
+        bar = SweepProgress(sweep.total, outcome.skipped, label=sweep.name)
+    else:
+        bar = None
+    if not todo:
+        if bar is not None:
+            print(f"{sweep.name}: nothing to do, {outcome.skipped} of {sweep.total} runs "
+                  "already stored", file=bar.stream, flush=True)
+        outcome.wall = time.perf_counter() - started
+        return outcome
+    ex = LocalExecutor(min(len(todo), os.cpu_count() or 1)) if executor is None else executor
+    if bar is not None:
+        bar.start(ex.describe())
+
+    def store_done(finished: set[Any], running: dict[Any, SweepTask]) -> None:
+        for h in finished:
+            task = running.pop(h)
+            # run_task turns every failure of a run into a record; an exception here is the
+            # infrastructure's (a worker died, the cluster went away): stop, store nothing.
+            record = ex.result(h)
+            store.write(record)
+            outcome.executed.append(task.key)
+            outcome.simulated += float(record.get("simulated", 0.0))
+            if record.get("status") != "ok":
+                outcome.failed.append(task.key)
+            if bar is not None:
+                bar.update(record)
+
+    running: dict[Any, SweepTask] = {}
+    queue = list(reversed(todo))
+    try:
+        try:
+            while queue or running:
+                while queue and len(running) < ex.slots:
+                    task = queue.pop()
+                    running[ex.submit(task_fn, task)] = task
+                finished, _ = ex.wait(list(running), timeout=poll)
+                store_done(finished, running)
+        except KeyboardInterrupt:
+            outcome.interrupted = True
+            if bar is not None:
+                bar.close()
+                print(
+                    f"interrupted: finishing the {len(running)} running run(s) (interrupt "
+                    "again to abandon them)",
+                    file=bar.stream,
+                    flush=True,
+                )
+            while running:
+                finished, _ = ex.wait(list(running), timeout=poll)
+                store_done(finished, running)
+    except KeyboardInterrupt:
+        ex.cancel(list(running))
+    finally:
+        if own:
+            ex.close()
+        if bar is not None and not outcome.interrupted:
+            bar.close()
+    outcome.wall = time.perf_counter() - started
+    return outcome

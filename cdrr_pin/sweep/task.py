@@ -1,0 +1,151 @@
+"""One run of a sweep: the varied scenario of a sample, simulated with one controller.
+
+The task function :func:`run_task` is what every executor runs (a local process or a Dask
+worker): same function, same inputs, so the same numbers. It never raises for a failing run;
+it returns a record with the error instead.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import socket
+import time
+import traceback
+from dataclasses import dataclass, replace
+from typing import Any
+
+from cdrr_pin.control import defaults
+from cdrr_pin.scenario.config import CaseSpec, ControllerSpec, Scenario
+from cdrr_pin.scenario.runner import case_metrics, simulate
+from cdrr_pin.sweep.config import Sweep
+
+#: Metrics whose value is a wall-clock measurement: kept out of ``metrics`` (not reproducible).
+TIMING_METRICS = ("us_per_step",)
+
+
+@dataclass(frozen=True)
+class SweepTask:
+    """One run: sample ``index`` of ``sweep`` with the controller ``controller``.
+
+    ``parameters`` are the sample's drawn values (from :func:`~cdrr_pin.sweep.samples.
+    sample_parameters`); they travel with the task so a worker needs no generator.
+    """
+
+    sweep: Sweep
+    index: int
+    controller: str
+    parameters: dict[str, float]
+
+    @property
+    def key(self) -> str:
+        """The run's name in the results: ``000012_lyapunov``."""
+        return task_key(self.index, self.controller)
+
+
+def task_key(index: int, controller: str) -> str:
+    """The name of run (``index``, ``controller``) in the result store."""
+    return f"{index:06d}_{controller}"
+
+
+def _scaled(value: Any, factor: float) -> Any:
+    if isinstance(value, list):
+        return [factor * float(x) for x in value]
+    return factor * float(value)
+
+
+def vary(sweep: Sweep, parameters: dict[str, float]) -> Scenario:
+    """The base scenario with a sample's parameters applied (see :mod:`cdrr_pin.sweep.config`).
+
+    Args:
+        sweep: The sweep definition.
+        parameters: Values by name: ``mass_scale`` [-], ``disturbance_amplitude`` [N],
+            ``disturbance_start`` [s], ``disturbance_length`` [s], ``kp_scale`` [-],
+            ``kd_scale`` [-].
+    """
+    s = sweep.base
+    changes: dict[str, Any] = {"duration": sweep.duration}
+    if "mass_scale" in parameters:
+        scale = parameters["mass_scale"]
+        windows = s.uncertainty or ((0.0, sweep.duration, 1.0),)
+        changes["uncertainty"] = tuple((a, b, scale) for a, b, _ in windows)
+    d = s.disturbance
+    if any(k.startswith("disturbance_") for k in parameters):
+        start = parameters.get("disturbance_start", d.start)
+        length = parameters.get("disturbance_length", d.end - d.start)
+        changes["disturbance"] = replace(
+            d,
+            amplitude=parameters.get("disturbance_amplitude", d.amplitude),
+            start=start,
+            end=start + length,
+        )
+    kp, kd = parameters.get("kp_scale", 1.0), parameters.get("kd_scale", 1.0)
+    if kp != 1.0 or kd != 1.0:
+        controllers = dict(s.controllers)
+        for label in sweep.controllers:
+            spec = controllers[label]
+            params = dict(spec.params)
+            params["kp"] = _scaled(params.get("kp", defaults.KP), kp)
+            params["kd"] = _scaled(params.get("kd", defaults.KD), kd)
+            controllers[label] = ControllerSpec(spec.label, spec.kind, params)
+        changes["controllers"] = controllers
+    return s.with_changes(**changes)
+
+
+def _plain(value: Any) -> Any:
+    """JSON-ready copy (ints, floats, strings, dicts)."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, bool | int | str) or value is None:
+        return value
+    return float(value)
+
+
+def _where(exc: BaseException) -> str:
+    frames = traceback.extract_tb(exc.__traceback__)
+    if not frames:
+        return ""
+    f = frames[-1]
+    return f"{os.path.basename(f.filename)}:{f.lineno} in {f.name}"
+
+
+def run_task(task: SweepTask) -> dict[str, Any]:
+    """Simulate one run and return its record (never raises for a failing simulation).
+
+    The record holds ``key``, ``index``, ``controller``, ``parameters``, ``status`` (``"ok"``
+    or ``"failed"``), ``metrics`` (the scenario's metrics, :func:`~cdrr_pin.scenario.runner.
+    case_metrics`, without wall-clock values) or ``error`` (type and message), ``simulated``
+    (simulated time [s]) and ``timing`` (wall time [s], µs per step, pid, host).
+    """
+    started = time.perf_counter()
+    record: dict[str, Any] = {
+        "key": task.key,
+        "index": task.index,
+        "controller": task.controller,
+        "parameters": dict(task.parameters),
+        "sweep_digest": task.sweep.digest,
+        "status": "ok",
+        "metrics": None,
+        "error": None,
+        "simulated": 0.0,
+    }
+    timing: dict[str, Any] = {"pid": os.getpid(), "host": socket.gethostname()}
+    try:
+        scenario = vary(task.sweep, task.parameters)
+        case = CaseSpec(task.key, task.controller, uncertainty=True, disturbance=True)
+        result = simulate(scenario, case, allocator=task.sweep.allocator)
+        metrics = case_metrics(scenario, result)
+        for k in TIMING_METRICS:
+            timing[k] = float(metrics.pop(k, math.nan))
+        record["metrics"] = _plain(metrics)
+        record["simulated"] = float(result.t[-1] - result.t[0])
+    except Exception as exc:  # any failure of one run is data, not the end of the sweep
+        record["status"] = "failed"
+        record["error"] = {
+            "type": type(exc).__name__,
+            "message": str(exc),
+            "where": _where(exc),
+        }
+    timing["wall"] = time.perf_counter() - started
+    record["timing"] = timing
+    return record
