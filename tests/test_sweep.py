@@ -147,6 +147,22 @@ def test_disturbance_parameter_needs_a_base_disturbance(tmp_path):
         parse_sweep(data, source="x.toml")
 
 
+def test_example_sweep_is_valid():
+    sw = load_sweep(Path(__file__).resolve().parents[1] / "cdrr_pin/sweep/example_sweep.toml")
+    assert sw.controllers == ("lyapunov", "computed_torque_like_compensated")
+    assert sw.total == 400 and sw.duration == 10.0
+    assert [p.name for p in sw.parameters] == [
+        "mass_scale",
+        "disturbance_amplitude",
+        "disturbance_start",
+        "kp_scale",
+        "kd_scale",
+    ]
+    s = vary(sw, sample_parameters(sw, 0))
+    assert s.disturbance.end - s.disturbance.start == pytest.approx(1.0)
+    assert len(s.uncertainty) == 1 and s.uncertainty[0][:2] == (2.0, 3.0)
+
+
 def test_digest_ignores_samples_and_name_but_not_the_seed(small):
     same = parse_sweep(small_data(samples=50, name="other"), base_dir=SWEEPS)
     other = parse_sweep(small_data(seed=8), base_dir=SWEEPS)
@@ -287,7 +303,8 @@ def test_summary_statistics_against_the_records(small, local_run):
 
 
 def test_dask_cluster_gives_the_local_pool_records(small, local_run, tmp_path):
-    distributed = pytest.importorskip("distributed")  # .ci/run installs the dask extra
+    import distributed  # not skipped: .ci/run installs the dask extra
+
     _, _, local_records = local_run
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
