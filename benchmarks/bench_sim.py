@@ -1,0 +1,162 @@
+"""Benchmark of the simulation loop: the paper's scenario per controller and allocator.
+
+The paper's scenario (DESIGN §2): the planned Eq. 37 hand motion, the plant's masses ×1.1 in
+[2, 3) s, Ω = 6·(1, 1, 1, 1) cos(t/2) N in [8, 9) s, dt = 0.1 ms, RK4, held cable geometry.
+For every controller × allocator it prints the median wall time per step of
+``Simulation.run`` (the whole call: loop, result arrays, hand positions), the spread of the
+repeats, the real-time factor (simulated s / wall s) and a breakdown per step:
+
+- dynamics: the four ``pinocchio.aba`` calls of an RK4 step with the plant model;
+- geometry: ``CableGeometry.structure_matrix`` (once per step with held geometry);
+- allocation: ``allocator.solve``;
+- controller: ``controller.torque``;
+- bookkeeping: the rest (numpy glue of the integrator, records, result).
+
+Each component is timed in isolation on the run's own recorded inputs (states, torques,
+references), replayed over every step in the run's order, so that warm starts, internal state
+and the rare expensive steps (infeasible allocations) count as in the run.
+Compare ratios within one run: other processes on a shared machine move absolute numbers.
+
+Run: ``python benchmarks/bench_sim.py`` (full table, 10 s, 3 repeats), ``--quick`` for a smoke
+run (1 repeat).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+
+import pinocchio as pin
+
+import cdrr_pin
+from cdrr_pin import paper
+from cdrr_pin.allocation import make_allocator
+from cdrr_pin.control import make_controller
+from cdrr_pin.planning import paper_hand_path, plan
+from cdrr_pin.sim import DEFAULT_DT, MassScaleSchedule, SimResult, Simulation, cosine_disturbance
+
+CONTROLLERS = (
+    "lyapunov",
+    "computed_torque_like_compensated",
+    "computed_torque_like",
+    "pd_gravity",
+    "computed_torque",
+)
+ALLOCATORS = ("osqp", "interval")
+HEADER = (
+    f"{'controller':34s} {'allocator':9s} {'us/step':>8s} {'spread':>13s} {'RTF':>6s} | "
+    f"{'dynamics':>8s} {'geometry':>8s} {'alloc':>8s} {'control':>8s} {'bookkeep':>8s}"
+)
+
+
+def _per_call(fn: Callable[[], None], calls: int, repeats: int) -> float:
+    """Median over ``repeats`` of the time of ``fn()`` divided by ``calls`` [µs]."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return 1e6 * statistics.median(times) / calls
+
+
+def breakdown(sim: Simulation, res: SimResult, samples: int, repeats: int) -> dict[str, float]:
+    """Cost per step of each component [µs], timed on the first ``samples`` recorded steps."""
+    k = min(samples, len(res.t) - 1)
+    robot = sim.robot
+    geo, model = robot.cable_geometry, robot.model
+    data = model.createData()
+    plant = sim.schedule.plants()[0].model
+    plant_data = plant.createData()
+    qs, vs = list(res.q[:k]), list(res.v[:k])
+    taus, applied = list(res.tau_cmd[:k]), list(res.tau_applied[:k])
+    refs = list(zip(res.q_des[:k], res.v_des[:k], res.a_des[:k], strict=True))
+    ts = list(res.t[:k])
+    mats = [geo.structure_matrix(model, data, q) for q in qs]
+    aba, structure = pin.aba, geo.structure_matrix
+    torque, solve = sim.controller.torque, sim.allocator.solve
+
+    def dynamics() -> None:
+        for q, v, tau in zip(qs, vs, applied, strict=True):
+            aba(plant, plant_data, q, v, tau)
+            aba(plant, plant_data, q, v, tau)
+            aba(plant, plant_data, q, v, tau)
+            aba(plant, plant_data, q, v, tau)
+
+    def geometry() -> None:
+        for q in qs:
+            structure(model, data, q)
+
+    def allocation() -> None:
+        sim.allocator.reset()
+        for a, tau in zip(mats, taus, strict=True):
+            solve(a, tau)
+
+    def control() -> None:
+        sim.controller.reset()
+        for t, q, v, (q_d, v_d, a_d) in zip(ts, qs, vs, refs, strict=True):
+            torque(t, q, v, q_d, v_d, a_d)
+
+    return {
+        "dynamics": _per_call(dynamics, k, repeats),
+        "geometry": _per_call(geometry, k, repeats),
+        "alloc": _per_call(allocation, k, repeats),
+        "control": _per_call(control, k, repeats),
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Parse the arguments, run every combination, print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=10.0, help="simulated time [s]")
+    parser.add_argument("--quick", action="store_true", help="1 repeat per combination")
+    parser.add_argument("--repeats", type=int, default=3, help="runs per combination (median)")
+    args = parser.parse_args(argv)
+    repeats = 1 if args.quick else max(1, args.repeats)
+
+    robot = cdrr_pin.load_robot()
+    f_min, f_max = robot.tension_bounds
+    start = time.perf_counter()
+    traj = plan(robot, paper_hand_path(robot), paper.PHI0, args.duration, DEFAULT_DT)
+    steps = len(traj.t) - 1
+    print(
+        f"paper scenario: {args.duration:g} s at dt = {DEFAULT_DT * 1e3:g} ms ({steps} steps), "
+        f"RK4, held cable geometry, masses x1.1 in [2, 3) s, Omega = 6 cos(t/2) N in [8, 9) s; "
+        f"planned in {time.perf_counter() - start:.2f} s; median of {repeats} run(s)"
+    )
+    print(HEADER)
+    print("-" * len(HEADER))
+    for controller in CONTROLLERS:
+        for allocator in ALLOCATORS:
+            sim = Simulation(
+                make_controller(controller, robot),
+                make_allocator(allocator, f_min, f_max),
+                traj,
+                MassScaleSchedule(robot, [(2.0, 3.0, 1.1)]),
+                cosine_disturbance(6.0, 0.5, 8.0, 9.0),
+            )
+            walls = []
+            res = None
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                res = sim.run(args.duration)
+                walls.append(time.perf_counter() - t0)
+            assert res is not None
+            per_step = [1e6 * w / steps for w in walls]
+            med = statistics.median(per_step)
+            parts = breakdown(sim, res, steps, 1)
+            book = med - sum(parts.values())
+            spread = f"{min(per_step):.1f}-{max(per_step):.1f}"
+            print(
+                f"{controller:34s} {allocator:9s} {med:8.1f} {spread:>13s} "
+                f"{args.duration / statistics.median(walls):6.2f} | {parts['dynamics']:8.1f} "
+                f"{parts['geometry']:8.1f} {parts['alloc']:8.1f} {parts['control']:8.1f} "
+                f"{book:8.1f}",
+                flush=True,
+            )
+    print("times in us per step; RTF = simulated time / wall time (> 1: faster than real time)")
+
+
+if __name__ == "__main__":
+    main()

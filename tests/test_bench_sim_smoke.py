@@ -1,0 +1,27 @@
+"""Smoke test: the simulation benchmark runs at a tiny size and prints its table (no timings)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_sim.py"
+
+
+def test_bench_sim_runs_and_prints_the_table() -> None:
+    proc = subprocess.run(
+        [sys.executable, str(SCRIPT), "--quick", "--duration", "0.05"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    header = next(i for i, line in enumerate(lines) if line.startswith("controller"))
+    for word in ("allocator", "us/step", "RTF", "dynamics", "geometry", "alloc", "bookkeep"):
+        assert word in lines[header]
+    rows = [line.split() for line in lines[header + 2 :] if line.split()[:1] != ["times"]]
+    combos = {(r[0], r[1]) for r in rows}
+    assert ("lyapunov", "osqp") in combos and ("pd_gravity", "interval") in combos
+    assert len(combos) == 10
