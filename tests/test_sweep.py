@@ -312,8 +312,11 @@ def test_dask_cluster_gives_the_local_pool_records(small, local_run, tmp_path):
         # the CLI's path: make_executor(workers=None, scheduler=ADDRESS)
         with make_executor(None, cluster.scheduler_address) as ex:
             assert isinstance(ex, DaskExecutor) and ex.slots == 2
-            outcome = run_sweep(small, tmp_path, ex, progress=False)
+            stream = io.StringIO()
+            bar = SweepProgress(small.total, 0, stream=stream, label="small")
+            outcome = run_sweep(small, tmp_path, ex, progress=bar)
     assert outcome.complete
+    assert "dask tcp://127.0.0.1" in stream.getvalue() and "8/8 (100.0%)" in stream.getvalue()
     dask_records = list(ResultStore(tmp_path, small).records())
     assert comparable(dask_records) == comparable(local_records)  # bit-identical floats
     pids = {r["timing"]["pid"] for r in dask_records}
@@ -367,7 +370,8 @@ def test_changed_definition_is_refused(local_run, tmp_path):
         run_sweep(other, out, progress=False)
 
 
-def test_sigint_part_way_then_rerun_completes(small, local_run, tmp_path):
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_part_way_then_rerun_completes(signum, small, local_run, tmp_path):
     _, _, reference = local_run
     out = tmp_path / "out"
     cmd = [
@@ -388,7 +392,7 @@ def test_sigint_part_way_then_rerun_completes(small, local_run, tmp_path):
     deadline = time.monotonic() + 60.0
     while not list((out / "runs").glob("*.json")) and time.monotonic() < deadline:
         time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signum)
     _stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
     assert "rerun the same command" in stderr
