@@ -65,8 +65,15 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=8, help="samples (x 2 controllers)")
     parser.add_argument("--duration", type=float, default=1.0, help="simulated time per run [s]")
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=2,
+        help="measure 1, 2, 1, 2, ... workers this many times; keep the best",
+    )
     parser.add_argument("--quick", action="store_true", help="smoke run: 2 samples of 0.05 s")
     args = parser.parse_args()
+    repeat = 1 if args.quick else max(1, args.repeat)
     samples, duration = (2, 0.05) if args.quick else (args.samples, args.duration)
     sweep = bench_sweep(samples, duration)
     print(
@@ -80,17 +87,22 @@ def main() -> int:
     )
     print(head)
     print("-" * len(head))
+    best: dict[int, tuple[int, float, float]] = {}
+    for _ in range(repeat):  # alternate, so slow drifts of the machine's load hit both
+        for workers in (1, 2):
+            runs, simulated, wall = measure(sweep, workers)
+            if workers not in best or wall < best[workers][2]:
+                best[workers] = (runs, simulated, wall)
     rates = {}
-    for workers in (1, 2):
-        runs, simulated, wall = measure(sweep, workers)
+    for workers, (runs, simulated, wall) in best.items():
         rates[workers] = simulated / wall
         print(
             f"{workers:>7} {runs:>5} {simulated:>13.2f} {wall:>9.2f} {rates[workers]:>14.3f} "
             f"{runs / wall:>7.2f}"
         )
     print(
-        f"\nspeed-up, 2 workers vs 1: {rates[2] / rates[1]:.2f}x "
-        "(other load on the machine lowers it)"
+        f"\nspeed-up, 2 workers vs 1: {rates[2] / rates[1]:.2f}x (best of {repeat}; other "
+        "load on the machine lowers it)"
     )
     return 0
 
