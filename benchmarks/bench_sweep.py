@@ -23,7 +23,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from cdrr_pin.sweep import LocalExecutor, Sweep, parse_sweep, run_sweep  # noqa: E402
+from cdrr_pin.sweep import LocalExecutor, ResultStore, Sweep, parse_sweep, run_sweep  # noqa: E402
 
 
 def bench_sweep(samples: int, duration: float, seed: int = 1) -> Sweep:
@@ -48,17 +48,21 @@ def bench_sweep(samples: int, duration: float, seed: int = 1) -> Sweep:
     )
 
 
-def measure(sweep: Sweep, workers: int) -> tuple[int, float, float]:
-    """(runs, simulated time [s], wall time [s]) of ``sweep`` on ``workers`` processes."""
+def measure(sweep: Sweep, workers: int) -> tuple[int, float, float, float]:
+    """(runs, simulated [s], wall [s], busy [-]) of ``sweep`` on ``workers`` processes.
+
+    busy = Σ run wall times / (wall × workers): 1 when every worker always had a run.
+    """
     warm = bench_sweep(workers, 0.01, seed=99)  # one tiny run per controller and worker
     with LocalExecutor(workers) as ex, tempfile.TemporaryDirectory() as tmp:
         run_sweep(warm, Path(tmp) / "warm", ex, progress=False)
         t0 = time.perf_counter()
         outcome = run_sweep(sweep, Path(tmp) / "run", ex, progress=False)
         wall = time.perf_counter() - t0
+        busy = sum(r["timing"]["wall"] for r in ResultStore(Path(tmp) / "run", sweep).records())
     if outcome.failed:
         raise SystemExit(f"{len(outcome.failed)} runs failed: {outcome.failed[:3]}")
-    return len(outcome.executed), outcome.simulated, wall
+    return len(outcome.executed), outcome.simulated, wall, busy / (wall * workers)
 
 
 def main() -> int:
@@ -83,22 +87,22 @@ def main() -> int:
     )
     head = (
         f"{'workers':>7} {'runs':>5} {'simulated [s]':>13} {'wall [s]':>9} "
-        f"{'sim s / wall s':>14} {'runs/s':>7}"
+        f"{'sim s / wall s':>14} {'runs/s':>7} {'busy':>5}"
     )
     print(head)
     print("-" * len(head))
-    best: dict[int, tuple[int, float, float]] = {}
+    best: dict[int, tuple[int, float, float, float]] = {}
     for _ in range(repeat):  # alternate, so slow drifts of the machine's load hit both
         for workers in (1, 2):
-            runs, simulated, wall = measure(sweep, workers)
-            if workers not in best or wall < best[workers][2]:
-                best[workers] = (runs, simulated, wall)
+            m = measure(sweep, workers)
+            if workers not in best or m[2] < best[workers][2]:
+                best[workers] = m
     rates = {}
-    for workers, (runs, simulated, wall) in best.items():
+    for workers, (runs, simulated, wall, busy) in best.items():
         rates[workers] = simulated / wall
         print(
             f"{workers:>7} {runs:>5} {simulated:>13.2f} {wall:>9.2f} {rates[workers]:>14.3f} "
-            f"{runs / wall:>7.2f}"
+            f"{runs / wall:>7.2f} {busy:>5.2f}"
         )
     print(
         f"\nspeed-up, 2 workers vs 1: {rates[2] / rates[1]:.2f}x (best of {repeat}; other "
