@@ -178,8 +178,12 @@ def run_sweep(
         bar = None
     if not todo:
         if bar is not None:
-            print(f"{sweep.name}: nothing to do, {outcome.skipped} of {sweep.total} runs "
-                  "already stored", file=bar.stream, flush=True)
+            print(
+                f"{sweep.name}: nothing to do, {outcome.skipped} of {sweep.total} runs "
+                "already stored",
+                file=bar.stream,
+                flush=True,
+            )
         outcome.wall = time.perf_counter() - started
         return outcome
     ex = LocalExecutor(min(len(todo), os.cpu_count() or 1)) if executor is None else executor
