@@ -156,6 +156,17 @@ def plot_against(
     return save_figure(fig, path)
 
 
+def _json_safe(value: Any) -> Any:
+    """Replace non-finite floats by None (strict JSON has no NaN or Infinity)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    return value
+
+
 def write_summary(
     sweep: Sweep, records: list[dict[str, Any]], out: str | os.PathLike[str], figures: bool = True
 ) -> tuple[dict[str, Any], list[Path]]:
@@ -166,7 +177,11 @@ def write_summary(
     """
     out = Path(out)
     summary = summarize(sweep, records)
-    paths = [atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))]
+    paths = [
+        atomic_write_text(
+            out / "summary.json", json.dumps(_json_safe(summary), indent=2, allow_nan=False)
+        )
+    ]
     if figures:
         keep = [r for r in records if r["index"] < sweep.samples]
         for p in sweep.parameters:
