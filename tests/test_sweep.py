@@ -22,6 +22,11 @@ from typing import Any
 import numpy as np
 import pytest
 
+if sys.version_info >= (3, 11):
+    import tomllib
+else:
+    import tomli as tomllib
+
 from cdrr_pin.cli import main
 from cdrr_pin.errors import InvalidArgument, OutputError, ScenarioError
 from cdrr_pin.scenario.config import CaseSpec, ControllerSpec, load_scenario
@@ -39,7 +44,6 @@ from cdrr_pin.sweep import (
     summarize,
     vary,
 )
-from cdrr_pin.sweep.config import tomllib
 
 SWEEPS = Path(__file__).parent / "sweeps"
 SMALL = SWEEPS / "small.toml"

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -12,6 +11,7 @@ import numpy as np
 
 from cdrr_pin.errors import OutputError
 from cdrr_pin.planning.trajectory import JointTrajectory
+from cdrr_pin.plotting._io import save_figure
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -89,12 +89,4 @@ def plot_jla_comparison(
     axes = fig.subplots(2, n, squeeze=False)
     _row(axes[0], "(a) paper's motion, Eq. 37", paper_jla, paper_free)
     _row(axes[1], "(b) cross-body reach", push_jla, push_free)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".png", dir=out.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format="png", dpi=dpi)
-        os.replace(tmp, out)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise OutputError(f"cannot write {out}: {exc}") from None
-    return out
+    return save_figure(fig, out, dpi=dpi)

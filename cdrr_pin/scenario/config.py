@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -18,13 +17,9 @@ from typing import Any
 
 import numpy as np
 
+from cdrr_pin._toml import read_toml
 from cdrr_pin.errors import ScenarioError
 from cdrr_pin.planning import MODES, PlannerParams
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 PAPER_SCENARIO = "paper.toml"
 
@@ -519,14 +514,7 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
         ScenarioError: Missing or unreadable file, invalid TOML, or an invalid key.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(p, "(file)", f"cannot read the scenario file ({exc})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(p, "(file)", f"not valid TOML: {exc}") from None
+    data = read_toml(p, "scenario file", lambda f, msg: ScenarioError(f, "(file)", msg))
     return parse_scenario(data, source=str(p), base=p.parent)
 
 

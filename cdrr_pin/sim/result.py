@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -12,7 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cdrr_pin.errors import OutputError
+from cdrr_pin._io import atomic_write
 
 FloatArray = NDArray[np.float64]
 
@@ -141,19 +140,7 @@ class SimResult:
         arrays["upper_limits"] = self.upper_limits
         arrays["status_names"] = np.array(STATUS_NAMES)
         arrays["meta"] = np.array(json.dumps(self.meta, default=str))
-        try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-        except OSError as exc:
-            raise OutputError(f"cannot write {target}: {exc.strerror or exc}") from None
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **arrays)
-            os.replace(tmp, target)
-        except BaseException as exc:
-            Path(tmp).unlink(missing_ok=True)
-            if isinstance(exc, OSError):
-                raise OutputError(f"cannot write {target}: {exc.strerror or exc}") from None
-            raise
+        atomic_write(target, lambda fh: np.savez(fh, **arrays))
         return target
 
     @classmethod

@@ -35,19 +35,14 @@ import json
 import math
 import os
 import re
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from cdrr_pin._toml import read_toml
 from cdrr_pin.errors import ScenarioError
 from cdrr_pin.scenario.config import Scenario, load_scenario, paper_scenario_path
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 _TOP = {
     "name",
@@ -371,12 +366,5 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
         ScenarioError: Missing or unreadable file, invalid TOML, or an invalid key.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(p, "(file)", f"cannot read the sweep file ({exc})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(p, "(file)", f"not valid TOML: {exc}") from None
+    data = read_toml(p, "sweep file", lambda f, msg: ScenarioError(f, "(file)", msg))
     return parse_sweep(data, source=str(p), base_dir=p.parent)

@@ -1,0 +1,58 @@
+"""Atomic, optionally durable file output: a temporary file beside the target, then a rename.
+
+A reader (or an interrupted run) sees either the old file or the whole new one, never half a
+file; a failure removes the temporary file and raises :class:`~cdrr_pin.errors.OutputError`.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import IO
+
+from cdrr_pin.errors import OutputError
+
+
+def atomic_write(
+    path: str | os.PathLike[str], write: Callable[[IO[bytes]], object], durable: bool = False
+) -> Path:
+    """Call ``write(fh)`` on a temporary binary file beside ``path``, then rename it to ``path``.
+
+    Args:
+        path: The target file.
+        write: Writes the content to the open file.
+        durable: fsync the file before the rename (survives a power cut, not only a kill).
+
+    Raises:
+        OutputError: The directory is missing or not writable, or the write failed.
+    """
+    out = Path(path)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+    except OSError as exc:
+        raise OutputError(f"cannot write {out}: {exc.strerror or exc}") from None
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+            if durable:
+                fh.flush()
+                os.fsync(fh.fileno())
+        os.replace(tmp, out)
+    except BaseException as exc:
+        Path(tmp).unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise OutputError(f"cannot write {out}: {exc.strerror or exc}") from None
+        raise
+    return out
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, durable: bool = False) -> Path:
+    """Write ``data`` to ``path`` atomically (see :func:`atomic_write`)."""
+    return atomic_write(path, lambda fh: fh.write(data), durable)
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str, durable: bool = False) -> Path:
+    """Write UTF-8 ``text`` to ``path`` atomically (see :func:`atomic_write`)."""
+    return atomic_write_bytes(path, text.encode("utf-8"), durable)
