@@ -26,8 +26,9 @@ from __future__ import annotations
 import math
 import os
 import sys
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from operator import itemgetter
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +49,7 @@ DEFAULT_F_MIN = 1.0  # [N] a cable must stay taut
 DEFAULT_F_MAX = 150.0  # [N] what a rehabilitation motor can give
 MIN_LENGTH = 1e-9  # [m] below this a cable has no direction
 _ONES3 = np.ones(3)
+_HOMOGENEOUS = pin.SE3.homogeneous.fget  # SE3 -> its 4×4 matrix, as a plain function
 
 _CABLE_KEYS = {"name", "anchor", "frame", "offset", "f_min", "f_max"}
 _REQUIRED_KEYS = ("name", "anchor", "frame")
@@ -272,9 +274,10 @@ class CableGeometry:
     .. math:: \tilde w_i = [E_i - P_i ;\ P_i \times E_i], \qquad P_i = H_{j(i)} r_i,
 
     is affine in the entries of its parent joint's placement H_j, so the wrenches of all cables
-    are one matrix-vector product ``k + Q h`` with ``h`` the stacked placements of the (few)
-    distinct parent joints and ``Q`` precomputed here. Then L_i = ‖E_i − P_i‖,
-    w_i = w̃_i / L_i (since P × t = P × E / L), and A = (Jᵀ W) ∘ S with S the support mask
+    are one matrix-vector product ``Q h`` with ``h`` the stacked placements of the (few)
+    distinct parent joints and ``Q`` precomputed here (the constant part, the anchors, sits in
+    the column of the first placement's entry H[3, 3] = 1). Then L_i = ‖E_i − P_i‖,
+    w_i = w̃_i / L_i (since P × t = P × E / L), and A = (Jᵀ W̃) ∘ (S / L) with S the support mask
     (cable i moves only the joints that carry its link): column i is J_Piᵀ t_i (Eq. 9).
     """
 
@@ -298,6 +301,8 @@ class CableGeometry:
         self.parent_joints = np.array(parents)
         self.unique_parents = sorted(set(parents))
         g = len(self.unique_parents)
+        pick = itemgetter(*self.unique_parents)  # a tuple of the parents' items (g > 1)
+        self._pick: Callable[[list[Any]], Any] = pick if g > 1 else lambda xs: (pick(xs),)
         e = cables.anchors  # (m, 3)
         # P_i[a] = sum_b H_j[a, b] r_i[b]: the coefficient of h[16 g + 4 a + b] is r_i[b].
         pmat = np.zeros((3, m, 16 * g))
@@ -310,8 +315,9 @@ class CableGeometry:
         qmat[:3] = -pmat
         for row, (u, w) in enumerate(((1, 2), (2, 0), (0, 1))):
             qmat[3 + row] = pmat[u] * e[:, w, None] - pmat[w] * e[:, u, None]
+        # the constant part k = [E; 0] multiplies the first placement's H[3, 3], which is 1
+        qmat[:3, :, 15] = e.T
         self._q = qmat.reshape(6 * m, 16 * g)
-        self._k = np.concatenate([e.T, np.zeros((3, m))]).reshape(6 * m)
         self._m = m
         support = np.zeros((model.nv, m))
         for i, j in enumerate(parents):
@@ -324,8 +330,7 @@ class CableGeometry:
         data = model.createData()
         q0 = pin.neutral(model)
         pin.computeJointJacobians(model, data, q0)
-        h = np.concatenate([data.oMi[j].homogeneous for j in self.unique_parents], axis=None)
-        d0 = (self._k + self._q @ h).reshape(6, m)[:3]
+        d0 = self._q.dot(self._placements(data)).reshape(6, m)[:3]
         short = np.flatnonzero(np.sqrt((d0 * d0).sum(axis=0)) < MIN_LENGTH)
         if short.size:
             c = cables.cables[int(short[0])]
@@ -337,14 +342,18 @@ class CableGeometry:
                 "anchor",
             )
 
+    def _placements(self, data: pin.Data) -> FloatArray:
+        """h: the homogeneous placements H_j of the parent joints, stacked and flattened."""
+        # one ``tolist`` makes every joint's SE3 object at once, cheaper than indexing oMi
+        return np.concatenate(list(map(_HOMOGENEOUS, self._pick(data.oMi.tolist())))).ravel()
+
     def _wrenches(self, model: pin.Model, data: pin.Data, q: FloatArray) -> tuple[Any, Any, Any]:
         """Joint Jacobians (6×nv), unnormalised wrenches w̃ (6×m) and squared lengths (m,)."""
         jac = pin.computeJointJacobians(model, data, q)  # (6, nv), also updates data.oMi
-        oMi = data.oMi
-        h = np.concatenate([oMi[j].homogeneous for j in self.unique_parents], axis=None)
-        wt = (self._k + self._q @ h).reshape(6, self._m)
+        # ``.dot`` rather than ``@``: the same product, a cheaper call on these small arrays
+        wt = self._q.dot(self._placements(data)).reshape(6, self._m)
         d = wt[:3]
-        l2 = _ONES3 @ (d * d)
+        l2 = _ONES3.dot(d * d)
         if min(l2.tolist()) < MIN_LENGTH**2:
             self._check_lengths(np.sqrt(l2), q)
         return jac, wt, l2
@@ -365,8 +374,7 @@ class CableGeometry:
         """Lengths (m,) [m], unit directions t_i (m×3) and A(q) (nv×m), from one pass."""
         jac, wt, l2 = self._wrenches(model, data, q)
         lengths = np.sqrt(l2)
-        w = wt / lengths
-        return lengths, w[:3].T, (jac.T @ w) * self.support
+        return lengths, (wt[:3] / lengths).T, self._structure(jac, wt, lengths)
 
     def lengths(self, model: pin.Model, data: pin.Data, q: FloatArray) -> FloatArray:
         """Cable lengths L_i(q) [m]."""
@@ -375,4 +383,10 @@ class CableGeometry:
     def structure_matrix(self, model: pin.Model, data: pin.Data, q: FloatArray) -> FloatArray:
         """A(q) = J_cᵀ (nv×m), Eqs. 6-9: τ = A F [N·m/N]."""
         jac, wt, l2 = self._wrenches(model, data, q)
-        return np.asarray((jac.T @ (wt / np.sqrt(l2))) * self.support)
+        return self._structure(jac, wt, np.sqrt(l2))
+
+    def _structure(self, jac: FloatArray, wt: FloatArray, lengths: FloatArray) -> FloatArray:
+        """A = (Jᵀ W̃) ∘ (S / L): the support mask and the normalisation in one product."""
+        a: FloatArray = jac.T.dot(wt)
+        a *= self.support / lengths
+        return a
