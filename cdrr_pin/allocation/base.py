@@ -21,7 +21,7 @@ import abc
 import enum
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any, TypeVar
 
 import numpy as np
@@ -126,7 +126,7 @@ class Allocator(abc.ABC):
     """Base class: bounds, reference, weights, rate limit, and the ``solve`` template.
 
     Subclasses implement :meth:`_solve`. Bounds are validated once here; ``solve`` does only a
-    shape check and ``np.isfinite`` on τ before calling the method.
+    shape check and a finiteness check of τ before calling the method.
 
     Args:
         f_min: Lower tension bound [N], a scalar or one per cable (≥ 0: cables only pull).
@@ -307,7 +307,9 @@ class Allocator(abc.ABC):
         tau = tau if type(tau) is np.ndarray else np.asarray(tau, dtype=np.float64)
         if A.ndim != 2 or tau.shape != (A.shape[0],):
             raise ShapeError("A, tau", "(n, m) and (n,)", f"{A.shape} and {tau.shape}")
-        if not math.isfinite(tau @ tau) and not np.isfinite(tau).all():
+        # hypot is inf or nan when an entry is (and finite for finite entries unless ‖τ‖
+        # overflows): one C call on the floats instead of numpy reductions on a tiny array
+        if not math.isfinite(math.hypot(*tau.tolist())) and not np.isfinite(tau).all():
             raise NonFiniteError("tau", int(np.flatnonzero(~np.isfinite(tau))[0]))
         if A.shape[1] != self._m:
             self._configure(A.shape[1])
@@ -331,11 +333,56 @@ def evidence(
     A: FloatArray, tau: FloatArray, F: FloatArray, lo: FloatArray, hi: FloatArray
 ) -> tuple[float, float, float]:
     """Residual ‖A F − τ‖ [N·m], largest bound violation [N] and smallest slack [N] of F."""
-    residual = float(np.linalg.norm(A @ F - tau))
-    below = lo - F
-    above = F - hi
-    worst = max(float(below.max()), float(above.max()))
+    r = A @ F - tau
+    residual = math.sqrt(r.dot(r))  # = np.linalg.norm(r), bit for bit, without its overhead
+    worst = max((lo - F).max(), (F - hi).max()).item()
     return residual, max(worst, 0.0), -worst
+
+
+_ALLOCATION_FIELDS = (
+    "tensions",
+    "status",
+    "residual",
+    "bound_violation",
+    "margin",
+    "iterations",
+    "solve_time",
+    "tau_norm",
+    "method",
+)
+if tuple(f.name for f in fields(Allocation)) != _ALLOCATION_FIELDS:  # pragma: no cover
+    raise ImportError("new_allocation must set every field of Allocation, in order")
+_SETTERS = tuple(getattr(Allocation, name).__set__ for name in _ALLOCATION_FIELDS)
+
+
+def new_allocation(
+    tensions: FloatArray,
+    status: Status,
+    residual: float,
+    bound_violation: float,
+    margin: float,
+    iterations: int,
+    solve_time: float,
+    tau_norm: float,
+    method: str,
+) -> Allocation:
+    """``Allocation(...)`` for the hot path: the same frozen object, built in half the time.
+
+    A frozen dataclass's ``__init__`` sets each field through ``object.__setattr__``
+    (≈ 1.3 µs for nine fields); this sets the slots through their descriptors (≈ 0.7 µs).
+    """
+    alloc = object.__new__(Allocation)
+    s0, s1, s2, s3, s4, s5, s6, s7, s8 = _SETTERS
+    s0(alloc, tensions)
+    s1(alloc, status)
+    s2(alloc, residual)
+    s3(alloc, bound_violation)
+    s4(alloc, margin)
+    s5(alloc, iterations)
+    s6(alloc, solve_time)
+    s7(alloc, tau_norm)
+    s8(alloc, method)
+    return alloc
 
 
 def make_allocation(
@@ -352,14 +399,14 @@ def make_allocation(
 ) -> Allocation:
     """Build an :class:`Allocation` with its evidence computed from F."""
     residual, violation, slack = evidence(A, tau, F, lo, hi)
-    return Allocation(
-        tensions=F,
-        status=status,
-        residual=residual,
-        bound_violation=violation,
-        margin=slack if margin is None else margin,
-        iterations=iterations,
-        solve_time=time.perf_counter() - t0,
-        tau_norm=float(np.linalg.norm(tau)),
-        method=method,
+    return new_allocation(
+        F,
+        status,
+        residual,
+        violation,
+        slack if margin is None else margin,
+        iterations,
+        time.perf_counter() - t0,
+        math.sqrt(tau.dot(tau)),
+        method,
     )

@@ -35,6 +35,7 @@ from cdrr_pin.allocation.base import (
     FloatArray,
     Status,
     make_allocation,
+    new_allocation,
 )
 from cdrr_pin.allocation.exact import exact_solve
 from cdrr_pin.errors import InvalidArgument, ShapeError, UnsupportedRedundancy
@@ -47,21 +48,17 @@ POINT_TOL = 1e-10
 """[N] an interval of λ that is empty by less than this is a single point (rounding)."""
 
 
-def null_and_particular_3x4(
-    rows: list[list[float]], tau: list[float]
-) -> tuple[list[float], list[float]] | None:
-    """Unit null vector ξ and minimum-norm solution F_p = A⁺τ of a 3×4 system, in floats.
+def null_vector_3x4(rows: list[list[float]]) -> list[float] | None:
+    """Unit null vector ξ of a 3×4 matrix, in floats (Eq. 13).
 
-    ξ_j = (−1)^j det(A without column j) (the generalised cross product of the rows, Eq. 13);
-    F_p from Cramer's rule on the three columns with the largest determinant, projected
-    orthogonally to ξ (Eqs. 11-12).
+    ξ_j = (−1)^j det(A without column j): the generalised cross product of the rows.
 
     Args:
         rows: The three rows of A (4 floats each) [N·m/N].
-        tau: Joint torque (3 floats) [N·m].
 
     Returns:
-        (ξ, F_p), with ξ of unit norm and Σξ ≥ 0; None when A is rank-deficient.
+        ξ with unit norm and Σξ ≥ 0; None when A is rank-deficient (‖ξ‖, the product of the
+        singular values, below ``RANK_TOL``·‖A‖_F³).
     """
     a, b, e = rows
     a0, a1, a2, a3 = a
@@ -94,12 +91,46 @@ def null_and_particular_3x4(
     )
     if not nrm > RANK_TOL * fro2 * math.sqrt(fro2):
         return None
-    # Cramer's rule on the three columns whose determinant (= ±x_j) is largest
-    ax = [abs(x0), abs(x1), abs(x2), abs(x3)]
-    j = ax.index(max(ax))
-    cols = [(a0, b0, e0), (a1, b1, e1), (a2, b2, e2), (a3, b3, e3)]
-    del cols[j]
-    (p0, p1, p2), (q0, q1, q2), (r0, r1, r2) = cols
+    s = 1.0 / nrm if x0 + x1 + x2 + x3 >= 0 else -1.0 / nrm
+    return [x0 * s, x1 * s, x2 * s, x3 * s]
+
+
+_OTHER_COLUMNS = ((1, 2, 3), (0, 2, 3), (0, 1, 3), (0, 1, 2))
+
+
+def null_and_particular_3x4(
+    rows: list[list[float]], tau: list[float]
+) -> tuple[list[float], list[float]] | None:
+    """Unit null vector ξ and minimum-norm solution F_p = A⁺τ of a 3×4 system, in floats.
+
+    ξ from :func:`null_vector_3x4` (Eq. 13); F_p from Cramer's rule on the three columns with
+    the largest determinant (the largest |ξ_j| marks the column left out), projected
+    orthogonally to ξ (Eqs. 11-12).
+
+    Args:
+        rows: The three rows of A (4 floats each) [N·m/N].
+        tau: Joint torque (3 floats) [N·m].
+
+    Returns:
+        (ξ, F_p), with ξ of unit norm and Σξ ≥ 0; None when A is rank-deficient.
+    """
+    xi = null_vector_3x4(rows)
+    if xi is None:
+        return None
+    x0, x1, x2, x3 = xi
+    j = 0
+    big = abs(x0)
+    if abs(x1) > big:
+        j, big = 1, abs(x1)
+    if abs(x2) > big:
+        j, big = 2, abs(x2)
+    if abs(x3) > big:
+        j = 3
+    i, k, l = _OTHER_COLUMNS[j]
+    a, b, e = rows
+    p0, p1, p2 = a[i], b[i], e[i]
+    q0, q1, q2 = a[k], b[k], e[k]
+    r0, r1, r2 = a[l], b[l], e[l]
     t0, t1, t2 = tau
     c0 = q1 * r2 - q2 * r1
     c1 = q2 * r0 - q0 * r2
@@ -111,14 +142,21 @@ def null_and_particular_3x4(
         (p0 * (q1 * t2 - q2 * t1) + p1 * (q2 * t0 - q0 * t2) + p2 * (q0 * t1 - q1 * t0)) * inv,
     ]
     y.insert(j, 0.0)
-    s = 1.0 / nrm if x0 + x1 + x2 + x3 >= 0 else -1.0 / nrm
-    x0 *= s
-    x1 *= s
-    x2 *= s
-    x3 *= s
     y0, y1, y2, y3 = y
     p = y0 * x0 + y1 * x1 + y2 * x2 + y3 * x3
-    return [x0, x1, x2, x3], [y0 - p * x0, y1 - p * x1, y2 - p * x2, y3 - p * x3]
+    return xi, [y0 - p * x0, y1 - p * x1, y2 - p * x2, y3 - p * x3]
+
+
+def residual_3x4(rows: list[list[float]], tau: list[float], F: list[float]) -> float:
+    """Equality residual ‖A F − τ‖₂ of a 3×4 system in floats [N·m]."""
+    f0, f1, f2, f3 = F
+    (a0, a1, a2, a3), (b0, b1, b2, b3), (e0, e1, e2, e3) = rows
+    t0, t1, t2 = tau
+    return math.hypot(
+        a0 * f0 + a1 * f1 + a2 * f2 + a3 * f3 - t0,
+        b0 * f0 + b1 * f1 + b2 * f2 + b3 * f3 - t1,
+        e0 * f0 + e1 * f1 + e2 * f2 + e3 * f3 - t2,
+    )
 
 
 def null_and_particular(A: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray] | None:
@@ -191,6 +229,68 @@ def interval_tensions(
         ½ Σ h_i (F_p,i + ξ_i λ − c_i)² clipped to [λ_lo, λ_hi] (None when that interval is
         empty), and the interval's width λ_hi − λ_lo [N] (negative when empty).
     """
+    if (h is None or c is None) and len(xi) == 4:
+        return _min_norm_tensions_4(xi, Fp, lo, hi)
+    return _interval_tensions_any(xi, Fp, lo, hi, h, c)
+
+
+def _min_norm_tensions_4(
+    xi: list[float], Fp: list[float], lo: list[float], hi: list[float]
+) -> tuple[list[float] | None, float]:
+    """:func:`interval_tensions` for four cables and the minimum-norm tensions, unrolled.
+
+    The same operations in the same order as :func:`_interval_tensions_any` (the same bits),
+    without its per-cable loops: ≈ 1 µs instead of ≈ 2.5 µs.
+    """
+    f0, f1, f2, f3 = Fp
+    x0, x1, x2, x3 = xi
+    l0, l1, l2, l3 = lo
+    u0, u1, u2, u3 = hi
+    lam_lo = -math.inf
+    lam_hi = math.inf
+    for f, x, l, u in ((f0, x0, l0, u0), (f1, x1, l1, u1), (f2, x2, l2, u2), (f3, x3, l3, u3)):
+        if x > 0.0:
+            v = (l - f) / x
+            w = (u - f) / x
+        elif x < 0.0:
+            v = (u - f) / x
+            w = (l - f) / x
+        elif l <= f <= u:
+            continue
+        else:
+            return None, -math.inf
+        if v > lam_lo:
+            lam_lo = v
+        if w < lam_hi:
+            lam_hi = w
+    if lam_lo > lam_hi:
+        if lam_lo - lam_hi > POINT_TOL:
+            return None, lam_hi - lam_lo
+        lam_lo = lam_hi = 0.5 * (lam_lo + lam_hi)  # a one-point interval, up to rounding
+    lam = -(f0 * x0) - f1 * x1 - f2 * x2 - f3 * x3  # ≈ 0: F_p ⟂ ξ
+    lam = lam_lo if lam < lam_lo else (lam_hi if lam > lam_hi else lam)
+    v0 = f0 + x0 * lam
+    v1 = f1 + x1 * lam
+    v2 = f2 + x2 * lam
+    v3 = f3 + x3 * lam
+    F = [
+        l0 if v0 < l0 else (u0 if v0 > u0 else v0),
+        l1 if v1 < l1 else (u1 if v1 > u1 else v1),
+        l2 if v2 < l2 else (u2 if v2 > u2 else v2),
+        l3 if v3 < l3 else (u3 if v3 > u3 else v3),
+    ]
+    return F, lam_hi - lam_lo
+
+
+def _interval_tensions_any(
+    xi: list[float],
+    Fp: list[float],
+    lo: list[float],
+    hi: list[float],
+    h: list[float] | None = None,
+    c: list[float] | None = None,
+) -> tuple[list[float] | None, float]:
+    """:func:`interval_tensions` for any number of cables, weighted or not (per-cable loops)."""
     lam_lo, lam_hi = lambda_interval(Fp, xi, lo, hi)
     if lam_lo > lam_hi:
         if lam_lo - lam_hi > POINT_TOL:
@@ -267,7 +367,7 @@ class LambdaIntervalAllocator(Allocator):
             lo, hi = lo_a.tolist(), hi_a.tolist()
         else:
             lo, hi = self._lo_list, self._hi_list
-        if n == 3:
+        if n == 3:  # plain floats from here to the result: no numpy call on 4-vectors
             rows = A.tolist()
             t = tau.tolist()
             sol = null_and_particular_3x4(rows, t)
@@ -283,27 +383,22 @@ class LambdaIntervalAllocator(Allocator):
         if F is None:
             return self._exact(A, tau, t0, width)
         if n == 3:
-            r0 = rows[0][0] * F[0] + rows[0][1] * F[1] + rows[0][2] * F[2] + rows[0][3] * F[3]
-            r1 = rows[1][0] * F[0] + rows[1][1] * F[1] + rows[1][2] * F[2] + rows[1][3] * F[3]
-            r2 = rows[2][0] * F[0] + rows[2][1] * F[1] + rows[2][2] * F[2] + rows[2][3] * F[3]
-            r0 -= t[0]
-            r1 -= t[1]
-            r2 -= t[2]
-            residual = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-            tau_norm = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
+            residual = residual_3x4(rows, t, F)
+            tau_norm = math.hypot(*t)
         else:
-            residual = float(np.linalg.norm(A @ np.array(F) - tau))
-            tau_norm = float(np.linalg.norm(tau))
-        return Allocation(
-            tensions=np.array(F),
-            status=Status.OPTIMAL,
-            residual=residual,
-            bound_violation=0.0,  # F is clipped to the box
-            margin=width,
-            iterations=0,
-            solve_time=time.perf_counter() - t0,
-            tau_norm=tau_norm,
-            method="interval",
+            r = A @ np.array(F) - tau
+            residual = math.sqrt(r.dot(r))
+            tau_norm = math.sqrt(tau.dot(tau))
+        return new_allocation(
+            np.array(F),
+            Status.OPTIMAL,
+            residual,
+            0.0,  # bound violation: F is clipped to the box
+            width,
+            0,
+            time.perf_counter() - t0,
+            tau_norm,
+            "interval",
         )
 
     def _exact(self, A: FloatArray, tau: FloatArray, t0: float, width: float | None) -> Allocation:
