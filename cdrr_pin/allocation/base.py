@@ -203,6 +203,10 @@ class Allocator(abc.ABC):
         self._hi = np.empty(0)
         self._h = np.empty(0)
         self._c = np.empty(0)
+        self._lo_list: list[float] = []
+        self._hi_list: list[float] = []
+        self._h_list: list[float] = []
+        self._c_list: list[float] = []
         self._weighted = False
         self._previous: FloatArray | None = None
 
@@ -257,6 +261,9 @@ class Allocator(abc.ABC):
             c = np.zeros(m)
         self._m = m
         self._lo, self._hi, self._h, self._c = lo, hi, h, c
+        # the same values as float lists, for the plain-float paths of small problems
+        self._lo_list, self._hi_list = lo.tolist(), hi.tolist()
+        self._h_list, self._c_list = h.tolist(), c.tolist()
         self._weighted = self._weights is not None or self._reference_mode is not None
         self._on_configure(m)
 

@@ -37,7 +37,7 @@ from cdrr_pin.allocation.base import (
     make_allocation,
     new_allocation,
 )
-from cdrr_pin.allocation.exact import exact_solve
+from cdrr_pin.allocation.exact import exact_solve, residual_3x4
 from cdrr_pin.errors import InvalidArgument, ShapeError, UnsupportedRedundancy
 
 RANK_TOL = 1e-12
@@ -145,18 +145,6 @@ def null_and_particular_3x4(
     y0, y1, y2, y3 = y
     p = y0 * x0 + y1 * x1 + y2 * x2 + y3 * x3
     return xi, [y0 - p * x0, y1 - p * x1, y2 - p * x2, y3 - p * x3]
-
-
-def residual_3x4(rows: list[list[float]], tau: list[float], F: list[float]) -> float:
-    """Equality residual ‖A F − τ‖₂ of a 3×4 system in floats [N·m]."""
-    f0, f1, f2, f3 = F
-    (a0, a1, a2, a3), (b0, b1, b2, b3), (e0, e1, e2, e3) = rows
-    t0, t1, t2 = tau
-    return math.hypot(
-        a0 * f0 + a1 * f1 + a2 * f2 + a3 * f3 - t0,
-        b0 * f0 + b1 * f1 + b2 * f2 + b3 * f3 - t1,
-        e0 * f0 + e1 * f1 + e2 * f2 + e3 * f3 - t2,
-    )
 
 
 def null_and_particular(A: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray] | None:
@@ -349,11 +337,6 @@ class LambdaIntervalAllocator(Allocator):
     """
 
     name = "interval"
-
-    def _on_configure(self, m: int) -> None:
-        self._lo_list = self._lo.tolist()
-        self._hi_list = self._hi.tolist()
-        self._h_list = self._h.tolist()
 
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
         n, m = A.shape

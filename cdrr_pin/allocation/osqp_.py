@@ -43,12 +43,15 @@ from cdrr_pin.allocation.base import (
     FloatArray,
     Status,
     make_allocation,
+    new_allocation,
 )
-from cdrr_pin.allocation.exact import certify, exact_solve
+from cdrr_pin.allocation.exact import certified_tensions, certified_tensions_3x4, exact_solve
 from cdrr_pin.allocation.interval import (
     interval_tensions,
     lambda_interval,
+    null_and_particular,
     null_and_particular_any,
+    null_vector_3x4,
 )
 from cdrr_pin.errors import InvalidArgument
 
@@ -159,9 +162,17 @@ class OsqpAllocator(Allocator):
         self._ref_dynamic = self._reference_mode == "previous"
         infty = float(solver.constant("OSQP_INFTY"))
         self._infty = infty
+        self._write_box(self._lo, self._hi)
 
     def _on_configure(self, m: int) -> None:
         self._solver = None
+
+    def _write_box(self, lo: FloatArray, hi: FloatArray) -> None:
+        """Write the bounds rows of OSQP's l ≤ C F ≤ u (clipped to OSQP_INFTY)."""
+        n = self._n
+        self._l[n:] = np.maximum(lo, -self._infty)
+        self._u[n:] = np.minimum(hi, self._infty)
+        self._box_written = (lo, hi)
 
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
         n, m = A.shape
@@ -174,8 +185,9 @@ class OsqpAllocator(Allocator):
         l, u = self._l, self._u
         l[:n] = tau
         u[:n] = tau
-        l[n:] = np.maximum(lo, -self._infty)
-        u[n:] = np.minimum(hi, self._infty)
+        written_lo, written_hi = self._box_written
+        if lo is not written_lo or hi is not written_hi:  # rate limit, or its first call
+            self._write_box(lo, hi)
         q = -self._h * c if self._ref_dynamic else None
         if self._fast:
             raw = self._raw
@@ -195,39 +207,74 @@ class OsqpAllocator(Allocator):
             status_ok = res.info.status_val in (1, 2)
             iters = int(res.info.iter)
             x, y = res.x, res.y
-        tau_norm = math.sqrt(float(tau @ tau))
-        tol_res = FEASIBILITY_TOL * (1.0 + tau_norm)
+        small = n == 3 and m == 4  # plain floats for the certificate and the evidence
+        if small:
+            rows = A.tolist()
+            t = tau.tolist()
+            tau_norm = math.hypot(*t)
+        else:
+            tau_norm = math.sqrt(tau.dot(tau))
         if status_ok:
-            Fc = certify(A, tau, self._h, c, lo, hi, y[:n], CERTIFY_TOL * (1.0 + tau_norm))
-            if Fc is not None:
-                if m == n + 1:
-                    margin = self._interval_margin(A, tau, lo, hi)
-                else:
-                    margin = float(min((Fc - lo).min(), (hi - Fc).min()))
-                r = A @ Fc - tau
-                return Allocation(
-                    tensions=Fc,
-                    status=Status.OPTIMAL,
-                    residual=math.sqrt(float(r @ r)),
-                    bound_violation=0.0,  # F(ν) is clipped to the box
-                    margin=margin,
-                    iterations=iters,
-                    solve_time=time.perf_counter() - t0,
-                    tau_norm=tau_norm,
-                    method="osqp",
+            tol_cert = CERTIFY_TOL * (1.0 + tau_norm)
+            if small:
+                lo_l, hi_l = (
+                    (self._lo_list, self._hi_list) if lo is self._lo else (lo.tolist(), hi.tolist())
                 )
+                c_l = self._c_list if c is self._c else c.tolist()
+                cert = certified_tensions_3x4(
+                    rows, t, self._h_list, c_l, lo_l, hi_l, y[:n].tolist(), tol_cert
+                )
+                if cert is not None:
+                    F_l, residual = cert
+                    xi = null_vector_3x4(rows)
+                    if xi is None:
+                        margin = -math.inf
+                    else:  # F_l solves A F = τ: it is a particular solution as good as F_p
+                        lam_lo, lam_hi = lambda_interval(F_l, xi, lo_l, hi_l)
+                        margin = lam_hi - lam_lo
+                    return new_allocation(
+                        np.array(F_l),
+                        Status.OPTIMAL,
+                        residual,
+                        0.0,  # bound violation: F(ν) is clipped to the box
+                        margin,
+                        iters,
+                        time.perf_counter() - t0,
+                        tau_norm,
+                        "osqp",
+                    )
+            else:
+                cert_a = certified_tensions(A, tau, self._h, c, lo, hi, y[:n], tol_cert)
+                if cert_a is not None:
+                    Fc, residual = cert_a
+                    if m == n + 1:
+                        margin = self._interval_margin(A, Fc, lo, hi)
+                    else:
+                        margin = min((Fc - lo).min(), (hi - Fc).min()).item()
+                    return new_allocation(
+                        Fc,
+                        Status.OPTIMAL,
+                        residual,
+                        0.0,  # bound violation: F(ν) is clipped to the box
+                        margin,
+                        iters,
+                        time.perf_counter() - t0,
+                        tau_norm,
+                        "osqp",
+                    )
             if not self.fallback:
                 F = np.clip(x, lo, hi)
                 return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, "osqp", t0, iters)
         elif not self.fallback:
             F = np.clip(np.nan_to_num(x), lo, hi)
             return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, "osqp", t0, iters)
+        tol_res = FEASIBILITY_TOL * (1.0 + tau_norm)
         fb_margin: float | None = None
         if m == n + 1:  # one redundant cable: the closed-form interval method (Eqs. 10-15)
-            sol = null_and_particular_any(A, tau)
-            if sol is not None:
+            sol_i = null_and_particular_any(A, tau)
+            if sol_i is not None:
                 Fl, fb_margin = interval_tensions(
-                    sol[0], sol[1], lo.tolist(), hi.tolist(), self._h.tolist(), c.tolist()
+                    sol_i[0], sol_i[1], lo.tolist(), hi.tolist(), self._h.tolist(), c.tolist()
                 )
                 if Fl is not None:
                     F = np.array(Fl)
@@ -243,10 +290,14 @@ class OsqpAllocator(Allocator):
         return make_allocation(A, tau, F, lo, hi, status, method, t0, iters + it, fb_margin)
 
     @staticmethod
-    def _interval_margin(A: FloatArray, tau: FloatArray, lo: FloatArray, hi: FloatArray) -> float:
-        """Width of the feasible λ interval (Eq. 15) for one redundant cable [N]."""
-        sol = null_and_particular_any(A, tau)
+    def _interval_margin(A: FloatArray, F: FloatArray, lo: FloatArray, hi: FloatArray) -> float:
+        """Width of the feasible λ interval (Eq. 15) for one redundant cable [N].
+
+        The interval of λ in F + ξ λ for any solution F of A F = τ (here the certified
+        tensions) has the width of the one around F_p: only ξ is needed.
+        """
+        sol = null_and_particular(A, np.zeros(A.shape[0]))
         if sol is None:
             return -math.inf
-        lam_lo, lam_hi = lambda_interval(sol[1], sol[0], lo.tolist(), hi.tolist())
+        lam_lo, lam_hi = lambda_interval(F.tolist(), sol[0].tolist(), lo.tolist(), hi.tolist())
         return lam_hi - lam_lo
