@@ -301,10 +301,22 @@ class Simulation:
         aba = pin.aba
         rk4 = self.integrator == "rk4"
         stage = self.cable_update == "stage"
-        # step constants as arrays: array * array is about half the cost of float * array
         n = self.robot.nv
-        h2, dts = np.full(n, 0.5 * dt), np.full(n, dt)
-        h6, c2 = np.full(n, dt / 6.0), np.full(n, dt * dt / 6.0)
+        # semi-implicit Euler: the step as an array (array * array is cheaper than float * array)
+        dts = np.full(n, dt)
+        # RK4: every stage state (q_s, v_s) and the next state are linear combinations of the
+        # rows of b = [q; v; k1; k2; k3; k4], so each costs one small product (2×6)·(6×n).
+        # The rows of the stages not yet computed hold the previous step's (finite) values,
+        # which the zero coefficients drop exactly; b starts as [q0; v0; 0; 0; 0; 0].
+        h, h2, h6 = dt, 0.5 * dt, dt / 6.0
+        c_stage2 = np.array([[1.0, h2, 0.0, 0.0, 0.0, 0.0], [0.0, 1.0, h2, 0.0, 0.0, 0.0]])
+        c_stage3 = np.array([[1.0, h2, h2 * h2, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, h2, 0.0, 0.0]])
+        c_stage4 = np.array([[1.0, h, 0.0, h * h2, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0, h, 0.0]])
+        c_next = np.array(
+            [[1.0, h, h * h6, h * h6, h * h6, 0.0], [0.0, 1.0, h6, 2.0 * h6, 2.0 * h6, h6]]
+        )
+        b = np.zeros((6, n))
+        b[0], b[1] = self.q0, self.v0
         limit2 = DIVERGENCE_SPEED**2
         q = self.q0.copy()
         v = self.v0.copy()
@@ -330,30 +342,36 @@ class Simulation:
                 break
             model, data = models[plant_of[k]]
             if rk4:
-                # Classical RK4 on (q, v), rewritten so that q needs no stage velocities:
+                # Classical RK4 on (q, v): q_s, v_s = c_s b with
+                # q2 = q + h/2 v,           v2 = v + h/2 k1,
+                # q3 = q + h/2 v2,          v3 = v + h/2 k2,
+                # q4 = q + h v3,            v4 = v + h k3,
                 # q⁺ = q + h v + h²/6 (k1 + k2 + k3), v⁺ = v + h/6 (k1 + 2 k2 + 2 k3 + k4).
-                hv = h2 * v
-                q2 = q + hv
-                k1 = aba(model, data, q, v, applied)
-                v2 = v + h2 * k1
-                q3 = q + h2 * v2
+                b[2] = aba(model, data, q, v, applied)
                 if stage:
-                    k2 = aba(model, data, q2, v2, structure(geo_model, geo_data, q2).dot(f_applied))
-                    v3 = v + h2 * k2
-                    q4 = q + dts * v3
-                    k3 = aba(model, data, q3, v3, structure(geo_model, geo_data, q3).dot(f_applied))
-                    v4 = v + dts * k3
-                    k4 = aba(model, data, q4, v4, structure(geo_model, geo_data, q4).dot(f_applied))
+                    s = c_stage2.dot(b)
+                    q_s = s[0]
+                    tau_s = structure(geo_model, geo_data, q_s).dot(f_applied)
+                    b[3] = aba(model, data, q_s, s[1], tau_s)
+                    s = c_stage3.dot(b)
+                    q_s = s[0]
+                    tau_s = structure(geo_model, geo_data, q_s).dot(f_applied)
+                    b[4] = aba(model, data, q_s, s[1], tau_s)
+                    s = c_stage4.dot(b)
+                    q_s = s[0]
+                    tau_s = structure(geo_model, geo_data, q_s).dot(f_applied)
+                    b[5] = aba(model, data, q_s, s[1], tau_s)
                 else:
-                    k2 = aba(model, data, q2, v2, applied)
-                    v3 = v + h2 * k2
-                    k3 = aba(model, data, q3, v3, applied)
-                    v4 = v + dts * k3
-                    k4 = aba(model, data, q + dts * v3, v4, applied)
-                s23 = k2 + k3
-                s123 = k1 + s23
-                q = q2 + hv + c2 * s123
-                v = v + h6 * (s123 + s23 + k4)
+                    s = c_stage2.dot(b)
+                    b[3] = aba(model, data, s[0], s[1], applied)
+                    s = c_stage3.dot(b)
+                    b[4] = aba(model, data, s[0], s[1], applied)
+                    s = c_stage4.dot(b)
+                    b[5] = aba(model, data, s[0], s[1], applied)
+                x = c_next.dot(b)  # a new array each step: its rows are recorded as they are
+                q = x[0]
+                v = x[1]
+                b[:2] = x
             else:
                 v = v + dts * aba(model, data, q, v, applied)
                 q = q + dts * v
