@@ -347,3 +347,101 @@ def test_osqp_public_api_path_matches_fast_path():
         np.testing.assert_allclose(
             slow.solve(q.A, q.tau).tensions, fast.solve(q.A, q.tau).tensions, atol=TOL_F
         )
+
+
+def test_unrolled_four_cable_interval_is_the_general_loop_bit_for_bit():
+    from cdrr_pin.allocation.interval import _interval_tensions_any, _min_norm_tensions_4
+
+    rng = np.random.default_rng(19)
+    for k in range(2000):
+        xi = rng.standard_normal(4)
+        xi /= np.linalg.norm(xi)
+        if k % 7 == 0:
+            xi[rng.integers(4)] = 0.0  # a cable the null space does not move
+        Fp = rng.uniform(-20.0, 80.0, 4)
+        lo = rng.uniform(0.0, 5.0, 4)
+        hi = lo + rng.uniform(0.0, 60.0, 4) * (k % 5 != 0)  # some one-point boxes
+        args = (xi.tolist(), Fp.tolist(), lo.tolist(), hi.tolist())
+        assert _min_norm_tensions_4(*args) == _interval_tensions_any(*args)
+
+
+def test_float_certificate_agrees_with_numpy_certificate():
+    from cdrr_pin.allocation.exact import certified_tensions, certified_tensions_3x4
+
+    rng = np.random.default_rng(20)
+    for p in RANDOM[:200]:
+        h = rng.uniform(0.5, 2.0, 4)
+        c = rng.uniform(0.0, 10.0, 4)
+        nu = rng.standard_normal(3) * 10.0
+        args = (p.tau, h, c, p.lo, p.hi)
+        ref = certified_tensions(p.A, *args, nu, np.inf)
+        got = certified_tensions_3x4(p.A.tolist(), *(a.tolist() for a in args), nu.tolist(), np.inf)
+        assert ref is not None and got is not None
+        np.testing.assert_allclose(got[0], ref[0], rtol=1e-14, atol=1e-12)
+        assert got[1] == pytest.approx(ref[1], rel=1e-9, abs=1e-12)
+        tight = 0.5 * ref[1]  # both reject a residual above the tolerance
+        assert certified_tensions(p.A, *args, nu, tight) is None
+        assert (
+            certified_tensions_3x4(p.A.tolist(), *(a.tolist() for a in args), nu.tolist(), tight)
+            is None
+        )
+        bad = [nu[0], np.nan, nu[2]]
+        assert (
+            certified_tensions_3x4(p.A.tolist(), *(a.tolist() for a in args), bad, np.inf) is None
+        )
+
+
+def test_osqp_margin_is_the_interval_width_and_evidence_is_consistent():
+    """The OSQP fast path takes the width around its certified tensions, not around F_p."""
+    for p in RANDOM[:150] + ILL[:150]:
+        a = OsqpAllocator(p.lo, p.hi).solve(p.A, p.tau)
+        b = LambdaIntervalAllocator(p.lo, p.hi).solve(p.A, p.tau)
+        assert a.margin == pytest.approx(p.width, abs=1e-7)
+        assert a.margin == pytest.approx(b.margin, abs=1e-7)
+        r = p.A @ a.tensions - p.tau
+        rounding = 1e-13 * (1.0 + np.linalg.norm(p.tau))  # float vs BLAS summation order
+        assert a.residual == pytest.approx(np.linalg.norm(r), abs=rounding)
+        assert a.tau_norm == pytest.approx(np.linalg.norm(p.tau), rel=1e-15)
+        assert b.residual == pytest.approx(np.linalg.norm(p.A @ b.tensions - p.tau), abs=rounding)
+        assert a.solve_time > 0 and b.solve_time > 0
+
+
+def test_fast_construction_gives_the_same_allocation():
+    from dataclasses import FrozenInstanceError, fields
+
+    from cdrr_pin.allocation import Status
+    from cdrr_pin.allocation.base import new_allocation
+
+    values = (np.arange(4.0), Status.OPTIMAL, 1e-13, 0.0, 2.5, 7, 1e-5, 3.0, "osqp")
+    a, b = Allocation(*values), new_allocation(*values)
+    for f in fields(Allocation):
+        assert getattr(a, f.name) is getattr(b, f.name), f.name
+    with pytest.raises(FrozenInstanceError, match="residual"):
+        b.residual = 0.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("cls", [OsqpAllocator, LambdaIntervalAllocator])
+@pytest.mark.parametrize(
+    "tau", [[0.0, np.nan, 0.0], [np.inf, 0.0, 0.0], [np.nan, -np.inf, 1.0], [1e308, 1e308, np.nan]]
+)
+def test_non_finite_torque_never_passes(cls, tau):
+    with pytest.raises(NonFiniteError, match="tau"):
+        cls(1.0, 150.0).solve(RANDOM[0].A, np.array(tau))
+
+
+@pytest.mark.parametrize("cls", [OsqpAllocator, LambdaIntervalAllocator])
+def test_fast_path_is_deterministic_and_matches_list_inputs(cls, smooth_sequence):
+    As, taus = smooth_sequence
+    runs = []
+    for convert in (np.asarray, lambda x: x.tolist(), np.asarray):
+        alloc = cls(1.0, 150.0)
+        runs.append(
+            np.array(
+                [
+                    alloc.solve(convert(A), convert(t)).tensions
+                    for A, t in zip(As, taus, strict=True)
+                ]
+            )
+        )
+    assert np.array_equal(runs[0], runs[2])  # bit for bit, run to run
+    assert np.array_equal(runs[0], runs[1])  # lists go through the same path

@@ -198,7 +198,7 @@ class OsqpAllocator(Allocator):
             status_ok = info.status_val in (1, 2)  # OSQP_SOLVED, OSQP_SOLVED_INACCURATE
             iters = int(info.iter)
             sol = raw.solution
-            x, y = sol.x, sol.y
+            y = sol.y  # each attribute read copies a vector: x only where it is used
         else:
             if q is not None:
                 self._solver.update(q=q)
@@ -206,7 +206,8 @@ class OsqpAllocator(Allocator):
             res = self._solver.solve(raise_error=False)
             status_ok = res.info.status_val in (1, 2)
             iters = int(res.info.iter)
-            x, y = res.x, res.y
+            sol = res
+            y = res.y
         small = n == 3 and m == 4  # plain floats for the certificate and the evidence
         if small:
             rows = A.tolist()
@@ -263,10 +264,10 @@ class OsqpAllocator(Allocator):
                         "osqp",
                     )
             if not self.fallback:
-                F = np.clip(x, lo, hi)
+                F = np.clip(sol.x, lo, hi)
                 return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, "osqp", t0, iters)
         elif not self.fallback:
-            F = np.clip(np.nan_to_num(x), lo, hi)
+            F = np.clip(np.nan_to_num(sol.x), lo, hi)
             return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, "osqp", t0, iters)
         tol_res = FEASIBILITY_TOL * (1.0 + tau_norm)
         fb_margin: float | None = None
