@@ -27,7 +27,9 @@ class LyapunovController(Controller):
 
     (Eq. 27 with Eq. 29; expanded, it is Eq. 30). It is evaluated as
     ``rnea(q, q̇, q̈_s) − C(q, q̇)(ė + εe) − K_D ė − K_P e``: RNEA gives M q̈_s + C q̇ + G and
-    q̇_s − q̇ = −(ė + εe), so two Pinocchio calls per step. With the exact model the closed
+    q̇_s − q̇ = −(ė + εe), so two Pinocchio calls per step. With z = ė + εe the last three
+    terms are −(C + K_D) z − (K_P − ε K_D) e, which is how they are computed (fewer small
+    array operations). With the exact model the closed
     loop is M(ë + εė) + C(ė + εe) + K_D ė + K_P e = 0 (Eq. 32) and Ḣ = −ε eᵀK_P e − ėᵀK_D ė
     (Eq. 36).
 
@@ -51,6 +53,8 @@ class LyapunovController(Controller):
         self.kd = positive_array("kd", kd, n, units="N·m·s/rad")
         self.epsilon = positive_float("epsilon", epsilon, units="1/s")
         self._eps = np.full(n, self.epsilon)  # array × array is faster than float × array
+        self._kd_matrix = np.diag(self.kd)  # K_D [N·m·s/rad]
+        self._kp_shifted = self.kp - self.epsilon * self.kd  # K_P − ε K_D [N·m/rad]
         self._model = robot.model
         self._data = robot.model.createData()
 
@@ -70,10 +74,11 @@ class LyapunovController(Controller):
         eps = self._eps
         e = q - q_d
         ed = v - v_d
+        z = eps * e
+        z += ed  # ė + εe = q̇ − q̇_s
         tau: FloatArray = pin.rnea(self._model, self._data, q, v, a_d - eps * ed)
-        tau -= pin.computeCoriolisMatrix(self._model, self._data, q, v).dot(ed + eps * e)
-        tau -= self.kd * ed
-        tau -= self.kp * e
+        tau -= (pin.computeCoriolisMatrix(self._model, self._data, q, v) + self._kd_matrix).dot(z)
+        tau -= self._kp_shifted * e
         return tau
 
     def params(self) -> dict[str, object]:
