@@ -162,12 +162,12 @@ class IndependentJointCompensation:
         """
         beta = self._advance(t)
         rho = self.bound(v, a_d)
+        # −ρ clip(ρ τ/β, −1, 1) = clip(−ρ² τ/β, −ρ, ρ): one array operation fewer
         x = self.phi * e_dot
         x += e
-        x *= rho
+        x *= -rho * rho
         x /= beta
-        out: FloatArray = np.minimum(np.maximum(x, -1.0), 1.0)
-        out *= -rho
+        out: FloatArray = np.minimum(np.maximum(x, -rho), rho)
         return out
 
     def params(self) -> dict[str, object]:
