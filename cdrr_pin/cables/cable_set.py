@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from operator import itemgetter
@@ -36,12 +35,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin._toml import read_toml
 from cdrr_pin.errors import CableSetError, FrameNotFound
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - exercised on Python 3.10 only
-    import tomli as tomllib
 
 FloatArray = NDArray[np.float64]
 
@@ -252,14 +247,7 @@ def load_cable_set(path: str | os.PathLike[str]) -> CableSet:
             names the file, the cable and the field).
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CableSetError(p, f"cable set file cannot be read ({exc})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise CableSetError(p, f"not valid TOML: {exc}") from None
+    data = read_toml(p, "cable set file", lambda f, msg: CableSetError(f, msg))
     return CableSet.from_mapping(data, source=str(p))
 
 
