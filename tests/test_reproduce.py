@@ -214,3 +214,26 @@ def test_run_command_reports_an_invalid_scenario(tmp_path, capsys):
     scenario.write_text("duration = 0\n[controllers.a]\nkind = 'pd_gravity'\n")
     assert main(["run", str(scenario)]) == 2
     assert "key 'duration': expected a number > 0" in capsys.readouterr().err
+
+
+def test_sensitivity_and_baselines(tmp_path, short_scenario):
+    summary = rep.reproduce(
+        tmp_path,
+        duration=0.05,
+        sensitivity=True,
+        baselines=True,
+        figures=False,
+        workers=2,
+        scenario=short_scenario,
+        log=lambda s: None,
+        show_progress=False,
+    )
+    assert set(summary["metrics"]) == set(rep.PAPER_CASES) | set(rep.BASELINE_CASES)
+    table = summary["sensitivity"]
+    for parameter in ("epsilon", "delta", "beta(0)", "psi"):
+        assert parameter in table
+    # one row per variant, plus the two default rows
+    rows = [line for line in table.splitlines() if line.endswith(("(Lyap.)", "(CTLc)"))]
+    assert len(rows) == len(rep.sensitivity_variants(short_scenario)) + 2
+    text = (tmp_path / "tables.txt").read_text()
+    assert "baseline_pd_gravity" in text and "Sensitivity" in text

@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from cdrr_pin.plotting._io import atomic_write_text
+from cdrr_pin._io import atomic_write_text
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -19,7 +19,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         out=args.out,
         allocator=args.allocator,
         duration=duration,
-        sensitivity=not (args.no_sensitivity or args.quick),
+        sensitivity=args.sensitivity or args.all,
+        baselines=args.baselines or args.all,
         figures=not args.no_figures,
         workers=args.workers,
     )
@@ -70,10 +71,18 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="simulate only this long [s] (default: the paper's 10 s)",
     )
+    p.add_argument("--quick", action="store_true", help="reduced mode: 3.5 s per case")
     p.add_argument(
-        "--quick", action="store_true", help="reduced mode: 3.5 s per case, no sensitivity table"
+        "--sensitivity",
+        action="store_true",
+        help="also run the sensitivity table (epsilon, delta, beta(0), psi, beta_min; 11 runs)",
     )
-    p.add_argument("--no-sensitivity", action="store_true", help="skip the sensitivity table")
+    p.add_argument(
+        "--baselines",
+        action="store_true",
+        help="also run computed torque and PD + gravity under the same perturbations",
+    )
+    p.add_argument("--all", action="store_true", help="--sensitivity and --baselines")
     p.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.set_defaults(handler=_cmd_reproduce)

@@ -19,10 +19,10 @@ from pathlib import Path
 from typing import Any
 
 from cdrr_pin import paper
+from cdrr_pin._io import atomic_write_text
 from cdrr_pin.errors import OutputError
-from cdrr_pin.plotting._io import atomic_write_text
 from cdrr_pin.scenario.config import Scenario, load_paper_scenario
-from cdrr_pin.scenario.runner import Progress, Task, run_tasks
+from cdrr_pin.scenario.runner import Progress, Task, metrics_table, run_tasks
 from cdrr_pin.sim.result import SimResult
 
 #: The paper's cases (Section numbers) and the runs they need.
@@ -33,9 +33,9 @@ PAPER_CASES = (
     "6.2.1_computed_torque_like_compensated",
     "6.3_computed_torque_like_compensated",
     "6.3_lyapunov",
-    "baseline_computed_torque",
-    "baseline_pd_gravity",
 )
+#: Two standard baselines under the same perturbations (``--baselines``), not in the paper.
+BASELINE_CASES = ("baseline_computed_torque", "baseline_pd_gravity")
 QUICK_DURATION = 3.5  # [s] reduced mode: long enough to enter the [3, 10] s tracking window
 SENSITIVITY_ALLOCATOR = "interval"  # exact min-norm like OSQP for r = 1, and faster
 
@@ -364,7 +364,8 @@ def reproduce(
     out: str | os.PathLike[str] = "results",
     allocator: str | None = None,
     duration: float | None = None,
-    sensitivity: bool = True,
+    sensitivity: bool = False,
+    baselines: bool = False,
     figures: bool = True,
     workers: int | None = None,
     scenario: Scenario | None = None,
@@ -378,7 +379,8 @@ def reproduce(
         out: Output directory (created; files in it are replaced atomically).
         allocator: Override the scenario's allocator (``"osqp"`` by default, ``"interval"``).
         duration: Simulate only this long [s] (reduced mode; the paper's is 10 s).
-        sensitivity: Also run the sensitivity table (with the interval allocator).
+        sensitivity: Also run the sensitivity table (11 more runs, interval allocator).
+        baselines: Also run computed torque and PD + gravity with both perturbations.
         figures: Write the PNG figures.
         workers: Processes (default: all cores).
         scenario: Default: the shipped paper scenario.
@@ -393,8 +395,9 @@ def reproduce(
     out_dir = Path(out)
     check_output_dir(out_dir)
     started = time.perf_counter()
+    case_names = PAPER_CASES + (BASELINE_CASES if baselines else ())
     distinct = []
-    for name in PAPER_CASES:
+    for name in case_names:
         target = s.resolved(s.case(name)).name
         if target not in distinct:
             distinct.append(target)
@@ -416,7 +419,9 @@ def reproduce(
         )
     alloc_name = allocator or s.allocator
     log(
-        f"cdrr-pin reproduce: {len(distinct)} paper cases + {len(variants)} sensitivity runs, "
+        f"cdrr-pin reproduce: {len(distinct)} runs"
+        + (f" + {len(variants)} sensitivity runs" if variants else "")
+        + ", "
         f"dt = {s.dt:g} s, {s.integrator}, allocator {alloc_name}, "
         f"{duration if duration else s.duration:g} s each, {workers or os.cpu_count()} workers"
     )
@@ -427,7 +432,7 @@ def reproduce(
             tasks, out_dir=str(staging), duration=duration, workers=workers, progress=progress
         )
         metrics: dict[str, dict[str, Any]] = {}
-        for name in PAPER_CASES:
+        for name in case_names:
             spec = s.case(name)
             res = done[s.resolved(spec).name]
             m: dict[str, Any] = dict(res.metrics)
@@ -443,7 +448,7 @@ def reproduce(
             )
             metrics[name] = m
         # Move the .npz files in (each rename is atomic), one per case, named after it.
-        for name in PAPER_CASES:
+        for name in case_names:
             src = staging / f"{s.resolved(s.case(name)).name}.npz"
             dst = out_dir / f"{name}.npz"
             if s.case(name).same_as:
@@ -471,6 +476,10 @@ def reproduce(
             + "\n\nConclusions as our run gives them:\n"
             + "\n".join(f"  {k}: {'yes' if v else 'no'}" for k, v in concl.items())
         )
+        if baselines:
+            text += "\n\nAll cases (ours):\n" + metrics_table(
+                {n: done[s.resolved(s.case(n)).name] for n in case_names}
+            )
         if sens:
             text += "\n\n" + sens
         atomic_write_text(out_dir / "tables.txt", text + "\n")
@@ -491,7 +500,7 @@ def reproduce(
     log("")
     log(text)
     log(
-        f"\nwrote {out_dir}/metrics.json, tables.txt, {len(PAPER_CASES)} .npz"
+        f"\nwrote {out_dir}/metrics.json, tables.txt, {len(case_names)} .npz"
         f"{' and the figures' if figures else ''} in {time.perf_counter() - started:.1f} s"
     )
     return {"metrics": metrics, "tables": tables, "sensitivity": sens, "conclusions": concl}
