@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -233,7 +234,7 @@ def test_sensitivity_and_baselines(tmp_path, short_scenario):
     for parameter in ("epsilon", "delta", "beta(0)", "psi"):
         assert parameter in table
     # one row per variant, plus the two default rows
-    rows = [line for line in table.splitlines() if line.endswith(("(Lyap.)", "(CTLc)"))]
+    rows = [line for line in table.splitlines() if re.search(r" (Lyap\.|CTLc) +\|", line)]
     assert len(rows) == len(rep.sensitivity_variants(short_scenario)) + 2
     text = (tmp_path / "tables.txt").read_text()
     assert "baseline_pd_gravity" in text and "Sensitivity" in text

@@ -169,22 +169,31 @@ def conclusions(metrics: dict[str, dict[str, Any]]) -> dict[str, bool]:
 def sensitivity_table(
     base: dict[str, dict[str, Any]], rows: list[tuple[Variant, dict[str, Any]]]
 ) -> str:
-    """How the conclusions move with the parameters the paper leaves out."""
+    """How the conclusions move with the parameters the paper leaves out.
+
+    Each row changes one parameter of one controller and compares, with both perturbations:
+    the compensated CTL against the CTL without compensation (Table III's tracking claim) and
+    against the Lyapunov controller (Table IV's claims), as ratios and differences.
+    """
     ctl = base["6.2.1_computed_torque_like"]
     lyap0 = base["6.3_lyapunov"]
     comp0 = base["6.3_computed_torque_like_compensated"]
     head = (
-        f"{'parameter':<18} {'value':>8} | {'track. [m^2 s]':>14} {'tension [N^2 s]':>15} | "
-        f"{'comp>CTL track':>14} {'CTLc>Lyap track':>15} {'CTLc>Lyap tension':>17}"
+        f"{'parameter':<18} {'value':>7} {'of':<6} | {'tracking':>10} {'tension':>8} | "
+        f"{'CTLc/CTL':>9} {'CTLc/Lyap':>9} {'CTLc-Lyap':>10}"
+    )
+    sub = (
+        f"{'':<18} {'':>7} {'':<6} | {'[m^2 s]':>10} {'[N^2 s]':>8} | "
+        f"{'tracking':>9} {'tracking':>9} {'tension':>10}"
     )
     lines = [
-        "Sensitivity to the parameters the paper leaves out (each row changes one value;",
-        "the metrics are those of the controller the parameter belongs to, with both",
-        "perturbations; '>' reads 'better than')",
+        "Sensitivity to the parameters the paper leaves out: each row changes one value of one",
+        "controller (both perturbations). CTLc/CTL < 1: the compensation improves tracking",
+        "(Table III); CTLc/Lyap < 1, CTLc-Lyap < 0: CTL + compensation beats Lyapunov (Table IV).",
         head,
+        sub,
         "-" * len(head),
     ]
-    yes = {True: "yes", False: "no"}
     all_rows: list[tuple[str, str, str, dict[str, Any]]] = [
         ("(defaults)", "", "lyapunov", lyap0),
         ("(defaults)", "", "computed_torque_like_compensated", comp0),
@@ -192,13 +201,15 @@ def sensitivity_table(
     for parameter, value, controller, m in all_rows:
         lyap = m if controller == "lyapunov" else lyap0
         comp = m if controller != "lyapunov" else comp0
-        tag = " (Lyap.)" if controller == "lyapunov" else " (CTLc)"
+        tag = "Lyap." if controller == "lyapunov" else "CTLc"
+        dt = (
+            100.0 * (comp["tension_integral"] - lyap["tension_integral"]) / lyap["tension_integral"]
+        )
         lines.append(
-            f"{parameter:<18} {value:>8} | {m['tracking_integral']:>14.4e} "
-            f"{m['tension_integral']:>15.1f} | "
-            f"{yes[comp['tracking_integral'] < ctl['tracking_integral']]:>14} "
-            f"{yes[comp['tracking_integral'] < lyap['tracking_integral']]:>15} "
-            f"{yes[comp['tension_integral'] < lyap['tension_integral']]:>17}{tag}"
+            f"{parameter:<18} {value:>7} {tag:<6} | {m['tracking_integral']:>10.3e} "
+            f"{m['tension_integral']:>8.1f} | "
+            f"{comp['tracking_integral'] / ctl['tracking_integral']:>9.3f} "
+            f"{comp['tracking_integral'] / lyap['tracking_integral']:>9.3f} {dt:>9.2f}%"
         )
     return "\n".join(lines)
 
