@@ -18,6 +18,7 @@ from cdrr_pin.plotting._io import save_figure
 from cdrr_pin.sim.result import SimResult
 
 MAX_POINTS = 4000
+STARTUP = 0.02  # [s] force plots are scaled to t > STARTUP (the start-up transient is noted)
 Windows = Sequence[tuple[float, float, str]]  # (start, end, label)
 _STYLES = ("-", "--", "-.", ":")
 
@@ -137,6 +138,32 @@ def plot_errors(
     return save_figure(fig, path)
 
 
+def _clip_startup(
+    ax: Any, results: Mapping[str, SimResult], cable: int, skip: float = STARTUP
+) -> None:
+    """Scale the axis to t > ``skip`` and say so when the start-up transient is cut off."""
+    late = [r.tensions[r.t > skip, cable] for r in results.values()]
+    early = [r.tensions[r.t <= skip, cable] for r in results.values()]
+    if not all(x.size for x in late) or not all(x.size for x in early):
+        return
+    lo = min(float(x.min()) for x in late)
+    hi = max(float(x.max()) for x in late)
+    peak = max(float(x.max()) for x in early)
+    if peak > hi + 0.1 * (hi - lo + 1e-9):
+        pad = 0.08 * (hi - lo + 1e-9)
+        ax.set_ylim(lo - pad, hi + pad)
+        ax.text(
+            0.98,
+            0.97,
+            f"start-up peak {peak:.0f} N at t < {1e3 * skip:g} ms (cut)",
+            transform=ax.transAxes,
+            ha="right",
+            va="top",
+            fontsize=6.5,
+            color="0.35",
+        )
+
+
 def plot_forces(
     results: Mapping[str, SimResult],
     path: str | os.PathLike[str],
@@ -156,6 +183,7 @@ def plot_forces(
             s = _stride(r)
             ax.plot(r.t[s], r.tensions[s, i], style, lw=1.1, label=label)
         _shade(ax, windows)
+        _clip_startup(ax, results, i)
         ax.set_xlabel("t [s]")
         ax.set_ylabel(f"F_{i + 1} [N]")
         ax.grid(alpha=0.3)
