@@ -156,7 +156,10 @@ def main(argv: list[str] | None = None) -> int:
     fam_i = ill_conditioned(size, seed=102)
 
     results = []
-    for label, factory in make_rows(args.quick):
+    rows = make_rows(args.quick)
+    # Warm-up: the first row timed would otherwise pay for cold caches and imports.
+    time_sequence(rows[0][1](), As_s, taus_s, lo, hi)
+    for label, factory in rows:
         smooth = time_sequence(factory(), As_s, taus_s, lo, hi)
         random_t = time_sequence(factory(), As_r, taus_r, lo, hi)
         ok_r = success_rate(factory(), fam_r)

@@ -64,6 +64,11 @@ DEFAULT_SETTINGS: dict[str, Any] = {
     "polish_refine_iter": 3,
     "max_iter": 4000,
     "check_termination": 5,
+    # A fixed interval for OSQP's adaptive rho: the default (0) times the factorisation to pick
+    # the interval, which on these tiny problems leaves rho at its first value; a cold solve of
+    # the paper's gravity-holding problem then hit max_iter (4000 iterations) and needed the
+    # fallback, and converges in under 200 iterations with 25.
+    "adaptive_rho_interval": 25,
     "warm_starting": True,
     "verbose": False,
 }
