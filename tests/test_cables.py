@@ -296,7 +296,7 @@ def test_not_toml_and_missing_file(tmp_path):
     path.write_text("[[cable]\nname=")
     with pytest.raises(errors.CableSetError, match=r"x\.toml: not valid TOML"):
         load_cable_set(path)
-    with pytest.raises(errors.CableSetError, match=r"missing\.toml: cannot read the cable set file"):
+    with pytest.raises(errors.CableSetError, match=r"missing\.toml: cannot read the cable set"):
         load_cable_set(tmp_path / "missing.toml")
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -238,3 +239,12 @@ def test_sensitivity_and_baselines(tmp_path, short_scenario):
     assert len(rows) == len(rep.sensitivity_variants(short_scenario)) + 2
     text = (tmp_path / "tables.txt").read_text()
     assert "baseline_pd_gravity" in text and "Sensitivity" in text
+
+
+def test_output_files_get_the_usual_permissions(tmp_path):
+    from cdrr_pin._io import atomic_write_text
+
+    path = atomic_write_text(tmp_path / "x.json", "{}")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask

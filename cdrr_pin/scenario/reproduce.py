@@ -102,7 +102,7 @@ def _table(
 ) -> str:
     rows = (
         ("tracking_integral", "int_3^10 |E|^2 dt [m^2 s]", "{:.4e}"),
-        ("tension_integral", "int_0^10 sum F^2 dt [N^2 s]", "{:.5g}"),
+        ("tension_integral", "int_0^10 sum F^2 dt [N^2 s]", "{:.1f}"),
     )
     w = 24
     head = f"{'metric':<29}| {columns[0]:<{w}}| {columns[1]:<{w}}| {'improvement':<{w}}"
