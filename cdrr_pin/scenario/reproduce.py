@@ -462,9 +462,13 @@ def reproduce(
         for name in case_names:
             src = staging / f"{s.resolved(s.case(name)).name}.npz"
             dst = out_dir / f"{name}.npz"
-            if s.case(name).same_as:
-                shutil.copyfile(src, staging / f"{name}.npz.copy")
-                os.replace(staging / f"{name}.npz.copy", dst)
+            if s.case(name).same_as:  # the same run under a second name: a hard link if we can
+                twin = staging / f"{name}.npz.twin"
+                try:
+                    os.link(src, twin)
+                except OSError:
+                    shutil.copyfile(src, twin)
+                os.replace(twin, dst)
         for name in distinct:
             os.replace(staging / f"{name}.npz", out_dir / f"{name}.npz")
         tables = paper_tables(metrics)
