@@ -199,10 +199,10 @@ class Allocator(abc.ABC):
         self.dt = dt
         self.strict = strict
         self._m = -1
-        self._lo = np.empty(0)
-        self._hi = np.empty(0)
-        self._h = np.empty(0)
-        self._c = np.empty(0)
+        self._lo: FloatArray = np.empty(0)
+        self._hi: FloatArray = np.empty(0)
+        self._h: FloatArray = np.empty(0)
+        self._c: FloatArray = np.empty(0)
         self._lo_list: list[float] = []
         self._hi_list: list[float] = []
         self._h_list: list[float] = []
@@ -249,6 +249,7 @@ class Allocator(abc.ABC):
                 f"() or ({m},) for {m} cables",
                 f"{self.f_min.shape}/{self.f_max.shape}",
             ) from None
+        c: FloatArray
         if self._reference_mode == "array":
             assert self._reference_array is not None
             try:

@@ -234,7 +234,7 @@ def plan(
     if not (math.isfinite(sample_dt) and 0.0 < sample_dt <= dur):
         raise InvalidArgument(f"dt must be in (0, duration] [s], got {dt!r}")
     steps = max(2, math.ceil(dur / params.plan_dt - 1e-9))
-    knots = np.linspace(0.0, dur, steps + 1)
+    knots = np.linspace(0.0, dur, steps + 1, dtype=np.float64)
     q_knots, x_knots = plan_knots(robot, path, q_init, knots, params, jla, lo, up)
     mode = params.mode
     traj = JointTrajectory.from_knots(

@@ -13,6 +13,7 @@ handles to finish; it never knows which backend it talks to::
 
 from __future__ import annotations
 
+import asyncio
 import os
 import signal
 from abc import ABC, abstractmethod
@@ -136,7 +137,7 @@ class DaskExecutor(Executor):
         if client is None:
             try:
                 client = distributed.Client(address, timeout="20s")
-            except (OSError, TimeoutError) as exc:
+            except (OSError, TimeoutError, asyncio.TimeoutError) as exc:
                 raise InvalidArgument(
                     f"cannot reach the Dask scheduler at {address!r}: {exc}"
                 ) from None
@@ -153,7 +154,7 @@ class DaskExecutor(Executor):
             done, pending = self._distributed.wait(
                 list(handles), timeout=timeout, return_when="FIRST_COMPLETED"
             )
-        except TimeoutError:
+        except (TimeoutError, asyncio.TimeoutError):  # distinct classes before Python 3.11
             return set(), set(handles)
         return set(done), set(pending)
 
