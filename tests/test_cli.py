@@ -1,0 +1,69 @@
+"""The `cdrr-pin` console script: version, help, demo and cables, and errors as messages."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import cdrr_pin
+from cdrr_pin import paper
+from cdrr_pin.cli import main
+
+
+def test_version_and_help(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr().out.strip() == f"cdrr-pin {cdrr_pin.__version__}"
+    assert main([]) == 0
+    out = capsys.readouterr().out
+    for command in ("demo", "cables", "reproduce", "run", "sweep"):
+        assert command in out
+
+
+def test_console_script_is_installed():
+    proc = subprocess.run(
+        [sys.executable, "-m", "cdrr_pin", "--help"], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0 and "usage: cdrr-pin" in proc.stdout
+
+
+def test_demo_prints_the_closed_form_values(capsys):
+    assert main(["demo"]) == 0
+    out = capsys.readouterr().out
+    g = paper.G(paper.PHI0)
+    assert " ".join(f"{x:.4f}" for x in g) in out.replace("[", "").replace("]", "").replace(
+        "  ", " "
+    )
+    assert "hand(q) [m]" in out
+
+
+def test_cables_prints_closure_and_null_space(capsys):
+    assert main(["cables"]) == 0
+    out = capsys.readouterr().out
+    assert "wrench-closed: margin 0.1734" in out
+    xi = cdrr_pin.load_robot()
+    from cdrr_pin.cables import wrench_closure
+
+    null = wrench_closure(xi.structure_matrix(paper.PHI0)).null_space[:, 0]
+    assert "null-space vector xi = [" + " ".join(f"{x:.4f}" for x in null) + "]" in out
+
+
+def test_cables_at_another_configuration_in_degrees(capsys):
+    assert main(["cables", "--q", "0", "150", "280"]) == 0
+    out = capsys.readouterr().out
+    q = np.deg2rad([0.0, 150.0, 280.0])
+    lengths = cdrr_pin.load_robot().cable_lengths(q)
+    for length in lengths:
+        assert f"{length:.4f}" in out
+
+
+def test_bad_input_is_a_message_not_a_traceback(capsys, tmp_path):
+    assert main(["demo", "--q", "1", "2"]) == 2
+    err = capsys.readouterr().err
+    assert "cdrr-pin demo: error:" in err and "'q' must have shape (3,)" in err
+    assert main(["cables", "--urdf", str(tmp_path / "none.urdf")]) == 2
+    assert "none.urdf: URDF file not found" in capsys.readouterr().err
