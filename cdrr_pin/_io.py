@@ -6,11 +6,13 @@ file; a failure removes the temporary file and raises :class:`~cdrr_pin.errors.O
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from cdrr_pin.errors import OutputError
 
@@ -63,3 +65,20 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, durable: bool 
 def atomic_write_text(path: str | os.PathLike[str], text: str, durable: bool = False) -> Path:
     """Write UTF-8 ``text`` to ``path`` atomically (see :func:`atomic_write`)."""
     return atomic_write_bytes(path, text.encode("utf-8"), durable)
+
+
+def json_safe(value: Any) -> Any:
+    """Replace non-finite floats by None, recursively (strict JSON has no NaN or Infinity)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    return value
+
+
+def write_json(path: str | os.PathLike[str], data: Any, durable: bool = False) -> Path:
+    """Write ``data`` as strict JSON (NaN → null), atomically."""
+    text = json.dumps(json_safe(data), indent=2, default=str, allow_nan=False)
+    return atomic_write_text(path, text, durable)

@@ -11,8 +11,23 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 
+def _rebuild(cls: type[CdrrError], args: tuple[object, ...], state: dict[str, object]) -> CdrrError:
+    err = cls.__new__(cls, *args)
+    err.args = args
+    err.__dict__.update(state)
+    return err
+
+
 class CdrrError(Exception):
-    """Base class of every error raised by cdrr-pin."""
+    """Base class of every error raised by cdrr-pin.
+
+    Errors cross process boundaries intact (the parallel runners re-raise a worker's error in
+    the parent): pickling restores the message and the attributes without calling the
+    subclass's constructor, whose signature differs from ``args``.
+    """
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_rebuild, (type(self), self.args, dict(self.__dict__)))
 
 
 # --- model loading ---------------------------------------------------------------------------

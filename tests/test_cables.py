@@ -329,3 +329,31 @@ def test_closure_margin_along_the_planned_paper_motion(paper_robot):
     assert min(margins) >= 0.05, min(margins)
     assert shortest >= 0.2, shortest
     assert peak <= 20.0, peak  # DESIGN.md §2 reports 12.6 N for this geometry with F ≥ 1 N
+
+
+@pytest.mark.parametrize(
+    ("f_min", "peak", "integral"), [(0.0, 12.1, 727.0), (1.0, 12.6, 1087.0), (5.0, 25.5, 7054.0)]
+)
+def test_readme_cable_table(paper_robot, f_min, peak, integral):
+    """The README's cable table, against the figures DESIGN.md §2 gives for this geometry
+    (computed there independently of this code; rounded as printed)."""
+    from cdrr_pin.allocation import LambdaIntervalAllocator
+    from cdrr_pin.planning import paper_hand_path, plan
+    from cdrr_pin.sim import trapezoid
+
+    traj = plan(paper_robot, paper_hand_path(paper_robot), paper.PHI0, 10.0, 0.01)
+    alloc = LambdaIntervalAllocator(f_min, 150.0)
+    sig, cond, marg, tens = [], [], [], []
+    for q, v, a in zip(traj.q, traj.v, traj.a):
+        mat = paper_robot.structure_matrix(q)
+        report = wrench_closure(mat)
+        sig.append(report.sigma_min)
+        cond.append(report.condition)
+        marg.append(report.margin)
+        tens.append(alloc.solve(mat, paper_robot.inverse_dynamics(q, v, a)).tensions)
+    tens = np.array(tens)
+    assert min(sig) == pytest.approx(0.108, abs=5e-4)
+    assert max(cond) == pytest.approx(4.33, abs=5e-3)
+    assert min(marg) == pytest.approx(0.120, abs=5e-4)
+    assert tens.max() == pytest.approx(peak, abs=0.1)
+    assert trapezoid((tens**2).sum(axis=1), traj.t) == pytest.approx(integral, rel=2e-3)

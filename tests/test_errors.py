@@ -89,3 +89,55 @@ def test_robot_without_cables_says_how_to_add_them():
     assert robot.ncables == 0
     with pytest.raises(errors.InvalidArgument, match=r"has no cables.*cables=FILE\.toml"):
         robot.structure_matrix(np.zeros(3))
+
+
+def _examples():
+    return [
+        errors.UrdfNotFound("/x.urdf", "URDF file not found"),
+        errors.MalformedUrdf("/x.urdf", "malformed"),
+        errors.FrameNotFound("palm", ["hand", "phi1"]),
+        errors.ShapeError("q", (3,), (2,)),
+        errors.NonFiniteError("tau", 1),
+        errors.CableSetError("c.toml", "missing required field", "c1", "anchor"),
+        errors.InfeasibleTorque("no tensions", 0.5),
+        errors.SimulationDiverged("diverged at step 7", step=7, time=7e-4, partial_path="p"),
+        errors.ScenarioError("s.toml", "duration", "expected a number > 0"),
+        errors.UnstableTimeStep("dt too large"),
+        errors.OutputError("cannot write"),
+    ]
+
+
+@pytest.mark.parametrize("error", _examples(), ids=lambda e: type(e).__name__)
+def test_errors_survive_pickling(error):
+    """Workers re-raise their errors in the parent through pickle: message and data intact."""
+    import pickle
+
+    back = pickle.loads(pickle.dumps(error))
+    assert type(back) is type(error)
+    assert str(back) == str(error)
+    assert back.__dict__ == error.__dict__
+
+
+@pytest.mark.parametrize("name", ["osqp", "interval", "pinv"])
+def test_allocators_refuse_non_finite_structure_matrix(paper_robot, name):
+    from cdrr_pin.allocation import make_allocator
+
+    alloc = make_allocator(name, 1.0, 150.0)
+    a = paper_robot.structure_matrix(np.deg2rad([-10.0, 150.0, 280.0]))
+    a[1, 2] = np.nan
+    with pytest.raises(errors.NonFiniteError, match=r"'A' contains NaN or inf at index \(1, 2\)"):
+        alloc.solve(a, np.ones(3))
+    with pytest.raises(errors.ShapeError, match="'A, tau'"):
+        alloc.solve([["a", "b"]], np.ones(1))
+
+
+def test_other_bad_arguments_are_project_errors(paper_robot):
+    from cdrr_pin.allocation import OsqpAllocator, solve_batch
+
+    with pytest.raises(errors.InvalidArgument, match="mass scale must be a finite number"):
+        paper_robot.with_mass_scale("x")
+    with pytest.raises(errors.InvalidArgument, match="max_rate must be a number"):
+        OsqpAllocator(1.0, 150.0, max_rate="x", dt=1e-3)
+    a = np.stack([paper_robot.structure_matrix(np.deg2rad([-10.0, 150.0, 280.0]))] * 2)
+    with pytest.raises(errors.ShapeError, match="f_min/f_max"):
+        solve_batch(a, np.ones((2, 3)), f_min=[1.0, 2.0])

@@ -248,3 +248,27 @@ def test_output_files_get_the_usual_permissions(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert path.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_run_with_a_bad_urdf_fails_with_its_message(tmp_path, capsys):
+    scenario = tmp_path / "bad_robot.toml"
+    scenario.write_text(f"""
+duration = 0.2
+[robot]
+urdf = "{tmp_path / "nope.urdf"}"
+[controllers.pd]
+kind = "pd_gravity"
+""")
+    assert main(["run", str(scenario), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "nope.urdf: URDF file not found" in err
+
+
+def test_metrics_of_a_run_shorter_than_the_tracking_window_are_nan(tmp_path):
+    from cdrr_pin.scenario.runner import case_metrics, simulate
+
+    s = load_paper_scenario()
+    result = simulate(s, s.case("6.1.1_lyapunov"), allocator="interval", duration=0.01)
+    m = case_metrics(s, result)  # the window [3, 10] s is not reached
+    assert np.isnan(m["tracking_integral"]) and np.isnan(m["max_hand_error"])
+    assert m["tension_integral"] > 0

@@ -189,6 +189,10 @@ class Allocator(abc.ABC):
             if not np.isfinite(self._reference_array).all():
                 raise NonFiniteError("reference", "some entry")
         if max_rate is not None:
+            if isinstance(max_rate, bool) or not isinstance(max_rate, int | float):
+                raise InvalidArgument(f"max_rate must be a number [N/s], got {max_rate!r}")
+            if dt is not None and (isinstance(dt, bool) or not isinstance(dt, int | float)):
+                raise InvalidArgument(f"dt must be a number [s], got {dt!r}")
             if not (math.isfinite(max_rate) and max_rate >= 0):
                 raise InvalidArgument(f"max_rate must be finite and >= 0 N/s, got {max_rate}")
             if dt is None or not (math.isfinite(dt) and dt > 0):
@@ -307,14 +311,23 @@ class Allocator(abc.ABC):
 
         Raises:
             ShapeError: A is not 2-D or τ does not match its rows.
-            NonFiniteError: τ contains NaN or inf.
+            NonFiniteError: A or τ contains NaN or inf.
             InfeasibleTorque: Only with ``strict=True``, when τ is infeasible.
         """
         t0 = time.perf_counter()
-        A = A if type(A) is np.ndarray else np.asarray(A, dtype=np.float64)
-        tau = tau if type(tau) is np.ndarray else np.asarray(tau, dtype=np.float64)
+        try:
+            A = A if type(A) is np.ndarray else np.asarray(A, dtype=np.float64)
+            tau = tau if type(tau) is np.ndarray else np.asarray(tau, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ShapeError("A, tau", "(n, m) and (n,) arrays of numbers", str(exc)) from None
         if A.ndim != 2 or tau.shape != (A.shape[0],):
             raise ShapeError("A, tau", "(n, m) and (n,)", f"{A.shape} and {tau.shape}")
+        # A finite iff the sum of its entries' squares is (one BLAS call; overflow of huge
+        # finite entries falls through to the exact check)
+        flat = A.ravel()
+        if not math.isfinite(flat.dot(flat)) and not np.isfinite(A).all():
+            bad = np.argwhere(~np.isfinite(A))[0]
+            raise NonFiniteError("A", tuple(int(i) for i in bad))
         # hypot is inf or nan when an entry is (and finite for finite entries unless ‖τ‖
         # overflows): one C call on the floats instead of numpy reductions on a tiny array
         if not math.isfinite(math.hypot(*tau.tolist())) and not np.isfinite(tau).all():

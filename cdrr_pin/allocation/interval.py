@@ -443,8 +443,13 @@ def solve_batch(
     k, n, m = A.shape
     if tau.shape != (k, n):
         raise ShapeError("tau", (k, n), tau.shape)
-    lo = np.broadcast_to(np.asarray(f_min, dtype=np.float64), (k, m))
-    hi = np.broadcast_to(np.asarray(f_max, dtype=np.float64), (k, m))
+    try:
+        lo = np.broadcast_to(np.asarray(f_min, dtype=np.float64), (k, m))
+        hi = np.broadcast_to(np.asarray(f_max, dtype=np.float64), (k, m))
+    except ValueError:
+        raise ShapeError(
+            "f_min/f_max", f"a scalar, ({m},) or ({k}, {m})", f"{np.shape(f_min)}/{np.shape(f_max)}"
+        ) from None
     if (hi < lo).any():
         raise InvalidArgument("f_max must be >= f_min for every cable [N]")
     if n == 3:

@@ -6,10 +6,11 @@ below is our choice, with the reason next to it; the scenario definition repeats
 defaults of :func:`cdrr_pin.control.make_controller` and of the constructors' documentation.
 
 Numbers of the paper's arm used for the reasons (along the planned motion, φ1 ∈ [−10°, 19°],
-φ2 ∈ [150°, 173°], φ3 ∈ [269°, 292°], sampled): max ‖G(q)‖ = 3.59 N·m (G(φ0) ≈ (−0.70, −3.33,
-−0.86) N·m), max ‖M(q)‖ = 0.18 kg·m², max ‖C(q, v)‖/‖v‖ = 0.094 N·m·s²/rad², max λ(M⁻¹) =
-78.4 kg⁻¹·m⁻², planned ‖q̇_d‖ ≲ 0.2 rad/s and ‖q̈_d‖ ≲ 0.1 rad/s²; the paper's disturbance
-A(q)Ω with Ω = 6 cos(t/2) N on each cable during [8, 9] s reaches ‖A Ω‖ ≈ 2.2 N·m.
+φ2 ∈ [150°, 173°], φ3 ∈ [269°, 292°], sampled every 10 ms): max ‖G(q)‖ = 3.61 N·m (G(φ0) ≈
+(−0.70, −3.33, −0.86) N·m), max ‖M(q)‖ = 0.18 kg·m², max ‖C(q, v)‖/‖v‖ = 0.0944 N·m·s²/rad²,
+max λ(M⁻¹) = 78.4 kg⁻¹·m⁻², planned ‖q̇_d‖ ≤ 0.199 rad/s and ‖q̈_d‖ ≤ 0.079 rad/s²; the
+paper's disturbance A(q)Ω with Ω = 6 cos(t/2) N on each cable during [8, 9) s reaches
+‖A Ω‖ = 1.48 N·m.
 """
 
 from __future__ import annotations
@@ -33,10 +34,10 @@ EPSILON: float = 1.0
 #: δ = (δ1, δ2, δ3) of the bound δᵀθ ≥ ‖M q̈_d + C q̇_d + G‖ (Eq. 45), with θ = (1, ‖q̇‖, ‖q̈_d‖)
 #: (see :class:`~cdrr_pin.control.IndependentJointCompensation`). With ‖G‖ ≤ σ2, ‖C(q, v)‖ ≤
 #: σ3‖v‖, ‖q̇_d‖ ≤ α2, ‖M‖ ≤ σ1: δ1 = σ2, δ2 = σ3 α2, δ3 = σ1. Values: δ1 = 6.0 N·m ≥ 1.1 ×
-#: 3.59 (the 1.1× mass uncertainty) + 2.2 (the disturbance, which the compensator must also
-#: cover); δ2 = 0.02 N·m·s/rad ≥ 1.1 × 0.094 × 0.2; δ3 = 0.2 kg·m² ≥ 1.1 × 0.18.
-#: Units [N·m, N·m·s/rad, N·m·s²/rad].
-DELTA: tuple[float, float, float] = (6.0, 0.02, 0.2)
+#: 3.61 (the 1.1× mass uncertainty) + 1.48 (the disturbance, which the compensator must also
+#: cover) = 5.45; δ2 = 0.021 N·m·s/rad ≥ 1.1 × 0.0944 × 0.199 = 0.0207; δ3 = 0.2 kg·m² ≥
+#: 1.1 × 0.18. Units [N·m, N·m·s/rad, N·m·s²/rad].
+DELTA: tuple[float, float, float] = (6.0, 0.021, 0.2)
 
 #: φ_i of τ_i = e_i + φ_i ė_i (Eq. 57) [s]. The Lyapunov matrix P of Eq. 53 is positive
 #: definite iff φ² K_P > M, i.e. φ > √(0.18/90) ≈ 0.045 s (0.047 s with 1.1× masses): φ = 0.08 s

@@ -212,7 +212,12 @@ class CableRobot:
         Raises:
             InvalidArgument: ``scale`` is not a finite positive number.
         """
-        s = float(scale)
+        try:
+            s = float(scale)
+        except (TypeError, ValueError):
+            raise InvalidArgument(
+                f"mass scale must be a finite number > 0, got {scale!r}"
+            ) from None
         if not np.isfinite(s) or s <= 0.0:
             raise InvalidArgument(f"mass scale must be a finite number > 0, got {scale!r}")
         model = self.model.copy()

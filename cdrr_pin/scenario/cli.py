@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from cdrr_pin._io import atomic_write_text
+from cdrr_pin._io import write_json
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -50,7 +49,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     metrics = {
         n: {**r.metrics, "npz": Path(r.npz).name if r.npz else None} for n, r in results.items()
     }
-    atomic_write_text(out / "metrics.json", json.dumps(metrics, indent=2, default=str))
+    write_json(out / "metrics.json", metrics)
     print(metrics_table(results))
     print(f"\nwrote {out}/metrics.json and one .npz per simulated case")
     return 0

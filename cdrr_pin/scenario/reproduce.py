@@ -19,7 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from cdrr_pin import paper
-from cdrr_pin._io import atomic_write_text
+from cdrr_pin._io import atomic_write_text, write_json
+from cdrr_pin.control import defaults
 from cdrr_pin.errors import OutputError
 from cdrr_pin.scenario.config import Scenario, load_paper_scenario
 from cdrr_pin.scenario.runner import Progress, Task, metrics_table, run_tasks
@@ -55,7 +56,7 @@ def sensitivity_variants(s: Scenario) -> list[Variant]:
     lyap = s.controllers["lyapunov"].params
     comp = s.controllers["computed_torque_like_compensated"].params
     eps0 = float(lyap.get("epsilon", 1.0))
-    delta0 = [float(x) for x in comp.get("delta", [6.0, 0.02, 0.2])]
+    delta0 = [float(x) for x in comp.get("delta", list(defaults.DELTA))]
     out = [
         Variant("epsilon [1/s]", f"{eps0 * f:g}", "lyapunov", {"epsilon": eps0 * f})
         for f in (0.2, 5.0, 20.0)
@@ -485,7 +486,7 @@ def reproduce(
             "duration": duration or s.duration,
             "wall_time": time.perf_counter() - started,
         }
-        atomic_write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2, default=str))
+        write_json(out_dir / "metrics.json", metrics)
         text = (
             tables
             + "\n\nConclusions as our run gives them:\n"

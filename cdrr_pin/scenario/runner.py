@@ -33,7 +33,7 @@ from cdrr_pin.sim import (
     PlantSchedule,
     SimResult,
     Simulation,
-    WindowedDisturbance,
+    periodic_disturbance,
 )
 from cdrr_pin.sim.result import STATUS_NAMES
 
@@ -75,19 +75,7 @@ def build_disturbance(s: Scenario) -> DisturbanceSchedule:
     d = s.disturbance
     if d.kind == "none":
         return NoDisturbance()
-    w = d.frequency
-    functions: dict[str, Callable[[np.ndarray], np.ndarray]] = {
-        "cosine": lambda t: np.cos(w * t),
-        "sine": lambda t: np.sin(w * t),
-        "constant": lambda t: np.ones_like(t),
-    }
-    amp = np.asarray(d.amplitude, dtype=float)
-    label = (
-        f"Omega = {amp.tolist()} N x {d.kind}({w:g} t) in [{d.start:g}, {d.end:g}) s"
-        if d.kind != "constant"
-        else f"Omega = {amp.tolist()} N in [{d.start:g}, {d.end:g}) s"
-    )
-    return WindowedDisturbance(d.start, d.end, functions[d.kind], amp, label=label)
+    return periodic_disturbance(d.kind, d.amplitude, d.frequency, d.start, d.end)
 
 
 def build_plant(s: Scenario, robot: CableRobot, uncertainty: bool) -> PlantSchedule:
@@ -107,6 +95,25 @@ def build_allocator(s: Scenario, robot: CableRobot, name: str | None = None) -> 
     """The tension allocator, with the cable set's bounds."""
     f_min, f_max = robot.tension_bounds
     return make_allocator(name or s.allocator, f_min, f_max, **s.allocator_options)
+
+
+def preflight(s: Scenario, case: CaseSpec, allocator: str | None = None) -> None:
+    """Build everything a case needs except the plan, so that a bad file fails here, in the
+    calling process, with its message (not in a worker after seconds of planning).
+
+    Raises:
+        CdrrError: Whatever building the robot, the initial state, the schedules, the
+            controller or the allocator raises (the message names the file or key).
+    """
+    case = s.resolved(case)
+    robot = build_robot(s)
+    initial_configuration(s, robot)
+    build_plant(s, robot, case.uncertainty)
+    if case.disturbance:
+        d = s.disturbance
+        build_disturbance(s).values(np.array([d.start]), robot.ncables)
+    build_controller(s, case.controller, robot)
+    build_allocator(s, robot, allocator or case.allocator)
 
 
 @dataclass(frozen=True)
@@ -273,6 +280,12 @@ def run_tasks(
     Each worker plans its scenario's reference and runs one case; the .npz of a task with
     ``save`` is written atomically into ``out_dir`` (as ``KEY.npz``) when ``out_dir`` is given.
     """
+    checked: set[tuple[int, str, str | None]] = set()
+    for t in tasks:
+        key = (id(t.scenario), t.case, t.allocator)
+        if key not in checked:
+            checked.add(key)
+            preflight(t.scenario, t.scenario.case(t.case), t.allocator)
     workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
     results: dict[str, CaseResult] = {}
     ctx = get_context("spawn")

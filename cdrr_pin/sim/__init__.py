@@ -17,6 +17,7 @@ from cdrr_pin.sim.schedules import (
     Window,
     WindowedDisturbance,
     cosine_disturbance,
+    periodic_disturbance,
 )
 
 __all__ = [
@@ -36,5 +37,6 @@ __all__ = [
     "check_time_step",
     "cosine_disturbance",
     "hand_positions",
+    "periodic_disturbance",
     "trapezoid",
 ]

@@ -127,13 +127,17 @@ def check_time_step(
     """Linearised stability of the sampled closed loop (see :class:`StabilityCheck`).
 
     Probes the controller at the first and the last sample of the reference (its gains may
-    change over time, e.g. a shrinking boundary layer), then resets it.
+    change over time, e.g. a shrinking boundary layer) and at the sample where the reference
+    is fastest (‖q̇_d‖ + ‖q̈_d‖: gains that depend on the state, e.g. the compensation's
+    bound δᵀθ), in time order, then resets it.
     """
     worst = 0.0
     dt_max = math.inf
     fast = 0.0
+    speed = np.linalg.norm(trajectory.v, axis=1) + np.linalg.norm(trajectory.a, axis=1)
+    probes = sorted({0, int(np.argmax(speed)), len(trajectory.t) - 1})
     try:
-        for k in (0, len(trajectory.t) - 1):
+        for k in probes:
             t = float(trajectory.t[k])
             q_d, v_d, a_d = trajectory.q[k], trajectory.v[k], trajectory.a[k]
             mass, stiff, damp = _linearise(
@@ -292,8 +296,13 @@ class Simulation:
         v_rec: list[FloatArray] = []
         tau_rec: list[FloatArray] = []
         app_rec: list[FloatArray] = []
-        allocs: list[Any] = []
         f_rec = np.empty((k_all, m))
+        # the allocation's evidence per step (not the Allocation objects: 100 001 of them
+        # would hold tens of MB until the end of the run)
+        status = np.empty(k_all, dtype=np.int8)
+        margin = np.empty(k_all)
+        residual = np.empty(k_all)
+        codes = STATUS_CODES
 
         torque = self.controller.torque
         solve = self.allocator.solve
@@ -337,7 +346,9 @@ class Simulation:
             v_rec.append(v)
             tau_rec.append(tau)
             app_rec.append(applied)
-            allocs.append(alloc)
+            status[k] = codes[alloc.status]
+            margin[k] = alloc.margin
+            residual[k] = alloc.residual
             if k == steps:
                 break
             model, data = models[plant_of[k]]
@@ -391,11 +402,8 @@ class Simulation:
         if progress is not None and diverged is None:
             progress(1.0)
 
-        kept = len(allocs)  # samples 0..k: the diverged state itself is not recorded
-        codes = STATUS_CODES
-        status = np.array([codes[a.status] for a in allocs], dtype=np.int8)
-        margin = np.array([a.margin for a in allocs], dtype=np.float64)
-        residual = np.array([a.residual for a in allocs], dtype=np.float64)
+        kept = len(q_rec)  # samples 0..k: the diverged state itself is not recorded
+        status, margin, residual = status[:kept], margin[:kept], residual[:kept]
         result = self._result(
             kept,
             t_grid,

@@ -100,6 +100,9 @@ class SimResult:
         * max tension [N], max and RMS hand error after ``track_from`` [m], steps whose
           allocation was infeasible or needed the fallback, the largest joint-limit violation
           [rad] and the largest equality residual ‖A F − τ_cmd‖ [N·m].
+
+        A window that the run does not reach (fewer than two samples) gives NaN for its
+        integral and its errors, never a misleading 0.
         """
         t = self.t
         end_t = float(t[-1]) if track_to is None else track_to
@@ -110,10 +113,15 @@ class SimResult:
         f2 = np.sum(self.tensions**2, axis=1)
         below = np.maximum(self.lower_limits - self.q, 0.0)
         above = np.maximum(self.q - self.upper_limits, 0.0)
-        after = err2[track] if track.any() else np.zeros(1)
+        nan = float("nan")
+        # A window with fewer than two samples has no integral: NaN, not a silent 0.
+        tracked = int(np.count_nonzero(track)) >= 2
+        after = err2[track] if tracked else np.full(1, nan)
         return {
-            "tracking_integral": trapezoid(err2[track], t[track]),
-            "tension_integral": trapezoid(f2[tens], t[tens]),
+            "tracking_integral": trapezoid(err2[track], t[track]) if tracked else nan,
+            "tension_integral": (
+                trapezoid(f2[tens], t[tens]) if np.count_nonzero(tens) >= 2 else nan
+            ),
             "max_tension": float(self.tensions.max()),
             "min_tension": float(self.tensions.min()),
             "max_hand_error": float(np.sqrt(after.max())),

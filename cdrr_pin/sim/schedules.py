@@ -189,6 +189,42 @@ class WindowedDisturbance(DisturbanceSchedule):
         return self.label or f"disturbance in [{self.window.start:g}, {self.window.end:g}) s"
 
 
+#: The time functions of :func:`periodic_disturbance` [rad/s → -].
+PERIODIC_KINDS: dict[str, Callable[[FloatArray, float], FloatArray]] = {
+    "cosine": lambda t, w: np.cos(w * t),
+    "sine": lambda t, w: np.sin(w * t),
+    "constant": lambda t, w: np.ones_like(t),
+}
+
+
+def periodic_disturbance(
+    kind: str, amplitude: ArrayLike, frequency: float, start: float, end: float
+) -> WindowedDisturbance:
+    """Ω = amplitude · f(frequency · t) in [start, end), f = cos, sin or 1.
+
+    Args:
+        kind: ``"cosine"``, ``"sine"`` or ``"constant"``.
+        amplitude: [N], scalar or per cable.
+        frequency: Angular frequency [rad/s] (ignored for ``"constant"``).
+        start: Window start [s].
+        end: Window end [s].
+
+    Raises:
+        InvalidArgument: Unknown kind, or an invalid window or amplitude.
+    """
+    if kind not in PERIODIC_KINDS:
+        raise InvalidArgument(
+            f"disturbance kind must be one of {sorted(PERIODIC_KINDS)}, got {kind!r}"
+        )
+    fn, w = PERIODIC_KINDS[kind], float(frequency)
+    amp = np.asarray(amplitude, dtype=np.float64)
+    if kind == "constant":
+        label = f"Omega = {amp.tolist()} N in [{start:g}, {end:g}) s"
+    else:
+        label = f"Omega = {amp.tolist()} N x {kind}({w:g} t) in [{start:g}, {end:g}) s"
+    return WindowedDisturbance(start, end, lambda t: fn(t, w), amp, label=label)
+
+
 def cosine_disturbance(
     amplitude: ArrayLike = 6.0, frequency: float = 0.5, start: float = 8.0, end: float = 9.0
 ) -> WindowedDisturbance:
@@ -200,11 +236,4 @@ def cosine_disturbance(
         start: Window start [s].
         end: Window end [s].
     """
-    w = float(frequency)
-    return WindowedDisturbance(
-        start,
-        end,
-        lambda t: np.cos(w * t),
-        amplitude,
-        label=f"Omega = {np.asarray(amplitude).tolist()} cos({w:g} t) N in [{start:g}, {end:g}) s",
-    )
+    return periodic_disturbance("cosine", amplitude, frequency, start, end)

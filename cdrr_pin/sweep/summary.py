@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from cdrr_pin._io import json_safe
 from cdrr_pin.plotting._io import atomic_write_text, save_figure
 from cdrr_pin.sweep.config import PARAMETERS, Sweep
 
@@ -156,17 +157,6 @@ def plot_against(
     return save_figure(fig, path)
 
 
-def _json_safe(value: Any) -> Any:
-    """Replace non-finite floats by None (strict JSON has no NaN or Infinity)."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_json_safe(v) for v in value]
-    return value
-
-
 def write_summary(
     sweep: Sweep, records: list[dict[str, Any]], out: str | os.PathLike[str], figures: bool = True
 ) -> tuple[dict[str, Any], list[Path]]:
@@ -179,7 +169,7 @@ def write_summary(
     summary = summarize(sweep, records)
     paths = [
         atomic_write_text(
-            out / "summary.json", json.dumps(_json_safe(summary), indent=2, allow_nan=False)
+            out / "summary.json", json.dumps(json_safe(summary), indent=2, allow_nan=False)
         )
     ]
     if figures:
