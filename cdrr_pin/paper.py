@@ -16,7 +16,8 @@ up. Angles in [rad], lengths in [m], masses in [kg], torques in [N·m].
 
 The appendix gives the Coriolis/centrifugal *vector* B(q, v). The matrix ``C(q, v)`` below is the
 Christoffel-symbol matrix of the appendix's ``M`` (its partial derivatives written out by hand),
-the unique choice that Pinocchio also makes; ``C(q, v) @ v`` equals ``B(q, v)``.
+which is also what Pinocchio's ``computeCoriolisMatrix`` gives (checked to 1e-14);
+``C(q, v) @ v`` equals ``B(q, v)``.
 """
 
 from __future__ import annotations
