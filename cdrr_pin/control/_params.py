@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -82,3 +84,24 @@ def to_json(arr: FloatArray) -> float | list[float]:
     """A float (0-d) or a list of floats, for :meth:`Controller.params`."""
     out: float | list[float] = arr.tolist()
     return out
+
+
+def model_and_gains(
+    robot: Any,
+    kp: object,
+    kd: object,
+    *,
+    kp_units: str = "N·m/rad",
+    kd_units: str = "N·m·s/rad",
+) -> tuple[FloatArray, FloatArray, Any, Any]:
+    """The validated diagonal gains of a model-based controller, its model and its own data.
+
+    Each controller gets its own Pinocchio data, so that it never overwrites the robot's.
+
+    Raises:
+        ControlError: A gain is not finite and positive, or has the wrong length.
+    """
+    n = int(robot.model.nv)
+    gains_p = positive_array("kp", kp, n, units=kp_units)
+    gains_d = positive_array("kd", kd, n, units=kd_units)
+    return gains_p, gains_d, robot.model, robot.model.createData()

@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from cdrr_pin.control._params import positive_array, to_json
+from cdrr_pin.control._params import model_and_gains, to_json
 from cdrr_pin.control.base import Controller
 
 if TYPE_CHECKING:
@@ -39,11 +39,9 @@ class ComputedTorque(Controller):
     name = "computed_torque"
 
     def __init__(self, robot: CableRobot, kp: ArrayLike, kd: ArrayLike) -> None:
-        n = int(robot.model.nv)
-        self.kp = positive_array("kp", kp, n, units="1/s²")
-        self.kd = positive_array("kd", kd, n, units="1/s")
-        self._model = robot.model
-        self._data = robot.model.createData()
+        self.kp, self.kd, self._model, self._data = model_and_gains(
+            robot, kp, kd, kp_units="1/s²", kd_units="1/s"
+        )
 
     def reset(self) -> None:
         """Nothing to reset: computed torque has no internal state."""

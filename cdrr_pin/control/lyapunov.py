@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from cdrr_pin.control._params import positive_array, positive_float, to_json
+from cdrr_pin.control._params import model_and_gains, positive_float, to_json
 from cdrr_pin.control.base import Controller
 
 if TYPE_CHECKING:
@@ -48,15 +48,13 @@ class LyapunovController(Controller):
     name = "lyapunov"
 
     def __init__(self, robot: CableRobot, kp: ArrayLike, kd: ArrayLike, epsilon: float) -> None:
-        n = int(robot.model.nv)
-        self.kp = positive_array("kp", kp, n, units="N·m/rad")
-        self.kd = positive_array("kd", kd, n, units="N·m·s/rad")
+        self.kp, self.kd, self._model, self._data = model_and_gains(robot, kp, kd)
         self.epsilon = positive_float("epsilon", epsilon, units="1/s")
-        self._eps = np.full(n, self.epsilon)  # array × array is faster than float × array
+        self._eps = np.full(
+            self.kp.size, self.epsilon
+        )  # array × array is faster than float × array
         self._kd_matrix = np.diag(self.kd)  # K_D [N·m·s/rad]
         self._kp_shifted = self.kp - self.epsilon * self.kd  # K_P − ε K_D [N·m/rad]
-        self._model = robot.model
-        self._data = robot.model.createData()
 
     def reset(self) -> None:
         """Nothing to reset: the Lyapunov law has no internal state."""

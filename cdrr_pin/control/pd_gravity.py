@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from cdrr_pin.control._params import positive_array, to_json
+from cdrr_pin.control._params import model_and_gains, to_json
 from cdrr_pin.control.base import Controller
 
 if TYPE_CHECKING:
@@ -38,11 +38,7 @@ class PDGravity(Controller):
     name = "pd_gravity"
 
     def __init__(self, robot: CableRobot, kp: ArrayLike, kd: ArrayLike) -> None:
-        n = int(robot.model.nv)
-        self.kp = positive_array("kp", kp, n, units="N·m/rad")
-        self.kd = positive_array("kd", kd, n, units="N·m·s/rad")
-        self._model = robot.model
-        self._data = robot.model.createData()
+        self.kp, self.kd, self._model, self._data = model_and_gains(robot, kp, kd)
 
     def reset(self) -> None:
         """Nothing to reset: PD + gravity has no internal state."""
