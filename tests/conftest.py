@@ -49,3 +49,11 @@ def human_arm() -> cdrr_pin.CableRobot:
 @pytest.fixture(scope="session")
 def ur5() -> cdrr_pin.CableRobot:
     return load_ur5()
+
+
+@pytest.fixture(scope="session")
+def five_cable_arm() -> cdrr_pin.CableRobot:
+    """The paper's arm with five cables (two redundant)."""
+    from cdrr_pin.model import resources
+
+    return cdrr_pin.load_robot(resources.paper_urdf(), ROBOTS / "upper_limb_5cables.toml")

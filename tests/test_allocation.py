@@ -349,46 +349,131 @@ def test_osqp_public_api_path_matches_fast_path():
         )
 
 
-def test_unrolled_four_cable_interval_is_the_general_loop_bit_for_bit():
-    from cdrr_pin.allocation.interval import _interval_tensions_any, _min_norm_tensions_4
+def test_compiled_3x4_null_space_and_particular_solution_match_the_svd():
+    """The kernel's signed minors and Cramer's rule against numpy's SVD (Eqs. 11-13)."""
+    from cdrr_pin.allocation._kernels import null_and_particular
+    from cdrr_pin.allocation.interval import null_and_particular as svd_null_and_particular
+
+    for p in RANDOM[:300] + ILL[:300]:
+        xi, fp = np.empty(4), np.empty(4)
+        assert null_and_particular(p.A, p.tau, xi, fp)
+        ref = svd_null_and_particular(p.A, p.tau)
+        assert ref is not None
+        np.testing.assert_allclose(xi, ref[0], rtol=0, atol=1e-11)
+        scale = 1.0 + np.abs(ref[1]).max()
+        np.testing.assert_allclose(fp, ref[1], rtol=0, atol=1e-9 * scale)
+    singular = np.array([[1.0, 2.0, 3.0, 4.0], [2.0, 4.0, 6.0, 8.0], [0.0, 1.0, 0.0, 1.0]])
+    assert not null_and_particular(singular, np.ones(3), np.empty(4), np.empty(4))
+    assert not null_and_particular(RANDOM[0].A, np.array([1.0, np.nan, 0.0]), xi, fp)
+
+
+@pytest.mark.parametrize("weighted", [False, True])
+def test_compiled_3x4_interval_matches_the_general_loop_on_the_svd_solution(weighted):
+    """Kernel (minors, Cramer) against the per-cable Python loop fed by the SVD (Eqs. 10-15),
+    including empty intervals, one-point boxes and cables the null space does not move."""
+    from cdrr_pin.allocation._kernels import interval_into
+    from cdrr_pin.allocation.interval import interval_tensions, null_and_particular
 
     rng = np.random.default_rng(19)
-    for k in range(2000):
-        xi = rng.standard_normal(4)
-        xi /= np.linalg.norm(xi)
-        if k % 7 == 0:
-            xi[rng.integers(4)] = 0.0  # a cable the null space does not move
-        Fp = rng.uniform(-20.0, 80.0, 4)
-        lo = rng.uniform(0.0, 5.0, 4)
-        hi = lo + rng.uniform(0.0, 60.0, 4) * (k % 5 != 0)  # some one-point boxes
-        args = (xi.tolist(), Fp.tolist(), lo.tolist(), hi.tolist())
-        assert _min_norm_tensions_4(*args) == _interval_tensions_any(*args)
+    row = np.empty((1, 7))
+    agree = empty = 0
+    for k, p in enumerate(RANDOM[:400] + ILL[:200]):
+        lo, hi = p.lo.copy(), p.hi.copy()
+        if k % 5 == 0:
+            hi = lo + rng.uniform(0.0, 2.0, 4)  # narrow boxes: many empty intervals
+        h = rng.uniform(0.5, 2.0, 4) if weighted else np.ones(4)
+        c = rng.uniform(0.0, 20.0, 4) if weighted else np.zeros(4)
+        ok = interval_into(p.A, p.tau, lo, hi, h, c, weighted, row, 0)
+        sol = null_and_particular(p.A, p.tau)
+        assert sol is not None
+        xi, fp = sol[0].tolist(), sol[1].tolist()
+        args = (h.tolist(), c.tolist()) if weighted else ()
+        F, width = interval_tensions(xi, fp, lo.tolist(), hi.tolist(), *args)
+        assert row[0, 6] == pytest.approx(width, rel=1e-7, abs=1e-7)
+        if F is None:
+            assert not ok
+            empty += 1
+            continue
+        assert ok
+        np.testing.assert_allclose(row[0, :4], F, rtol=0, atol=1e-7)
+        assert row[0, 5] <= 1e-9 * (1.0 + np.linalg.norm(p.tau))
+        agree += 1
+    assert agree > 400 and empty > 20  # both branches exercised
 
 
-def test_float_certificate_agrees_with_numpy_certificate():
-    from cdrr_pin.allocation.exact import certified_tensions, certified_tensions_3x4
+def test_compiled_certificate_agrees_with_numpy_certificate():
+    from cdrr_pin.allocation._kernels import certify_into
+    from cdrr_pin.allocation.exact import certified_tensions
 
     rng = np.random.default_rng(20)
+    row = np.empty((1, 7))
     for p in RANDOM[:200]:
         h = rng.uniform(0.5, 2.0, 4)
         c = rng.uniform(0.0, 10.0, 4)
         nu = rng.standard_normal(3) * 10.0
         args = (p.tau, h, c, p.lo, p.hi)
         ref = certified_tensions(p.A, *args, nu, np.inf)
-        got = certified_tensions_3x4(p.A.tolist(), *(a.tolist() for a in args), nu.tolist(), np.inf)
-        assert ref is not None and got is not None
-        np.testing.assert_allclose(got[0], ref[0], rtol=1e-14, atol=1e-12)
-        assert got[1] == pytest.approx(ref[1], rel=1e-9, abs=1e-12)
+        assert ref is not None
+        assert certify_into(p.A, *args, nu, np.inf, row, 0)
+        np.testing.assert_allclose(row[0, :4], ref[0], rtol=1e-14, atol=1e-12)
+        assert row[0, 5] == pytest.approx(ref[1], rel=1e-9, abs=1e-12)
+        # the margin is the width of the λ interval around F(ν), from the SVD null vector
+        xi = np.linalg.svd(p.A)[2][-1]
+        with np.errstate(divide="ignore"):
+            lows = np.where(xi > 0, (p.lo - ref[0]) / xi, (p.hi - ref[0]) / xi)
+            highs = np.where(xi > 0, (p.hi - ref[0]) / xi, (p.lo - ref[0]) / xi)
+        assert row[0, 6] == pytest.approx(highs.min() - lows.max(), rel=1e-9, abs=1e-9)
         tight = 0.5 * ref[1]  # both reject a residual above the tolerance
         assert certified_tensions(p.A, *args, nu, tight) is None
-        assert (
-            certified_tensions_3x4(p.A.tolist(), *(a.tolist() for a in args), nu.tolist(), tight)
-            is None
-        )
-        bad = [nu[0], np.nan, nu[2]]
-        assert (
-            certified_tensions_3x4(p.A.tolist(), *(a.tolist() for a in args), bad, np.inf) is None
-        )
+        assert not certify_into(p.A, *args, nu, tight, row, 0)
+        bad = np.array([nu[0], np.nan, nu[2]])
+        assert not certify_into(p.A, *args, bad, np.inf, row, 0)
+
+
+@pytest.mark.parametrize("name", ["interval", "osqp", "pinv", "qpsolvers:osqp"])
+def test_solve_into_writes_what_solve_returns(name, smooth_sequence):
+    """The loop's entry point: the same tensions and evidence as solve, row by row, through
+    the compiled paths and (narrow boxes) the general ones."""
+    from cdrr_pin.sim import STATUS_CODES
+
+    As, taus = smooth_sequence
+    seq = list(zip(As[:60], taus[:60], strict=True))
+    rec = np.full((len(seq) + 2, 7), np.nan)
+    for lo, hi in ((1.0, 150.0), (1.0, 12.0)):  # (1, 12): some torques are infeasible
+        into = make_allocator(name, lo, hi)
+        ref = make_allocator(name, lo, hi)
+        for k, (A, tau) in enumerate(seq):
+            into.solve_into(A, tau, rec, k + 1)
+            alloc = ref.solve(A, tau)
+            np.testing.assert_allclose(rec[k + 1, :4], alloc.tensions, rtol=0, atol=1e-9)
+            assert rec[k + 1, 4] == STATUS_CODES[alloc.status]
+            assert rec[k + 1, 5] == pytest.approx(alloc.residual, rel=1e-6, abs=1e-10)
+            assert rec[k + 1, 6] == pytest.approx(alloc.margin, rel=1e-6, abs=1e-9)
+            previous = into.previous
+            assert previous is not None
+            np.testing.assert_array_equal(previous, rec[k + 1, :4])
+        assert np.isnan(rec[0]).all() and np.isnan(rec[-1]).all()  # no other row touched
+    with pytest.raises(NonFiniteError, match="tau"):
+        into.solve_into(seq[0][0], np.array([0.0, np.nan, 1.0]), rec, 0)
+
+
+def test_osqp_solve_into_falls_back_like_solve(smooth_sequence):
+    """OSQP stopped after a few iterations fails the certificate: solve_into must go on to
+    the same exact fallback as solve (status "fallback", exact tensions)."""
+    from cdrr_pin.sim import STATUS_CODES
+
+    As, taus = smooth_sequence
+    settings = {"max_iter": 2, "polishing": False}
+    into = OsqpAllocator(1.0, 150.0, settings=settings)
+    ref = OsqpAllocator(1.0, 150.0, settings=settings)
+    exact = LambdaIntervalAllocator(1.0, 150.0)
+    rec = np.empty((20, 7))
+    for k in range(20):
+        into.solve_into(As[k], taus[k], rec, k)
+        alloc = ref.solve(As[k], taus[k])
+        assert rec[k, 4] == STATUS_CODES["fallback"] == STATUS_CODES[alloc.status]
+        np.testing.assert_allclose(rec[k, :4], alloc.tensions, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(rec[k, :4], exact.solve(As[k], taus[k]).tensions, atol=1e-9)
 
 
 def test_osqp_margin_is_the_interval_width_and_evidence_is_consistent():

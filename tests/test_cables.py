@@ -90,6 +90,20 @@ def test_torque_matches_frame_jacobians(fixture, request):
         np.testing.assert_allclose(np.linalg.norm(t, axis=1), 1.0, atol=1e-12)
 
 
+@pytest.mark.parametrize("fixture", [*ROBOT_FIXTURES, "five_cable_arm"])
+def test_compiled_structure_matrix_matches_numpy(fixture, request):
+    """The loop's kernel (structure_into) against the numpy path, which the tests above check
+    against length gradients and frame Jacobians."""
+    robot = request.getfixturevalue(fixture)
+    geo, model = robot.cable_geometry, robot.model
+    data = model.createData()
+    out = np.full((robot.nv, robot.ncables), np.nan)
+    for q, _ in _configs(robot, 21, 50):
+        ref = geo.structure_matrix(model, data, q)
+        assert geo.structure_into(model, data, q, out) is out
+        np.testing.assert_allclose(out, ref, rtol=0, atol=1e-13 * (1.0 + np.abs(ref).max()))
+
+
 def test_kinematics_is_one_consistent_pass(paper_robot):
     q = paper.PHI0 + 0.1
     lengths, directions, a = paper_robot.cable_kinematics(q)
@@ -289,6 +303,9 @@ def test_zero_length_during_motion_is_reported(paper_robot):
     robot = cdrr_pin.load_robot(resources.paper_urdf(), cables)
     with pytest.raises(errors.CableSetError, match=r"cable 'h'.*zero cable length at q"):
         robot.structure_matrix(paper.PHI0)
+    out = np.empty((robot.nv, 2))
+    with pytest.raises(errors.CableSetError, match=r"cable 'h'.*zero cable length at q"):
+        robot.cable_geometry.structure_into(robot.model, robot.model.createData(), paper.PHI0, out)
 
 
 def test_not_toml_and_missing_file(tmp_path):

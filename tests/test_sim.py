@@ -313,13 +313,14 @@ def test_plant_receives_the_allocators_tensions(robot, traj, allocator) -> None:
         robot, traj, "lyapunov", duration=0.2, allocator=make_allocator(allocator, f_min, f_max)
     )
     # a fresh allocator, replayed on the run's own A(q_k) and τ_cmd, gives the same tensions
+    # (to rounding: the loop's A comes from the compiled kernel, the replay's from numpy)
     replay = make_allocator(allocator, f_min, f_max)
     feasible = np.isin(res.status, [STATUS_CODES["optimal"], STATUS_CODES["fallback"]])
     assert feasible.mean() > 0.99
     for k in range(len(res.t)):
         a = robot.structure_matrix(res.q[k])
         alloc = replay.solve(a, res.tau_cmd[k])
-        np.testing.assert_array_equal(res.tensions[k], alloc.tensions)
+        np.testing.assert_allclose(res.tensions[k], alloc.tensions, rtol=0, atol=1e-10)
         assert STATUS_CODES[alloc.status] == res.status[k]
         np.testing.assert_allclose(res.tau_applied[k], a @ res.tensions[k], rtol=0, atol=1e-12)
         if feasible[k]:
@@ -329,6 +330,51 @@ def test_plant_receives_the_allocators_tensions(robot, traj, allocator) -> None:
 
 
 # --- held vs per-stage cable geometry ----------------------------------------------------------
+
+
+class SolveOnly:
+    """An allocator with only ``solve`` (no ``solve_into``): the loop adapts to it."""
+
+    def __init__(self, inner: LambdaIntervalAllocator) -> None:
+        self.inner = inner
+        self.calls = 0
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+    def solve(self, A, tau):  # type: ignore[no-untyped-def]
+        self.calls += 1
+        return self.inner.solve(A, tau)
+
+
+def test_an_allocator_with_only_solve_gives_the_same_run(robot, traj) -> None:  # type: ignore[no-untyped-def]
+    duck = SolveOnly(interval(robot))
+    res = run(robot, traj, "lyapunov", duration=0.05, allocator=duck)
+    ref = run(robot, traj, "lyapunov", duration=0.05)
+    assert duck.calls == len(res.t)
+    np.testing.assert_allclose(res.tensions, ref.tensions, rtol=0, atol=1e-10)
+    np.testing.assert_array_equal(res.status, ref.status)
+    np.testing.assert_allclose(res.q, ref.q, rtol=0, atol=1e-13)
+
+
+def test_stage_update_is_rk4_with_the_cable_geometry_at_each_stage(robot, traj) -> None:  # type: ignore[no-untyped-def]
+    """cable_update="stage": the tensions held, A(q_s) at every stage (textbook RK4)."""
+    res = run(robot, traj, "lyapunov", duration=0.05, cable_update="stage")
+    for k in (10, 300):
+        f = res.tensions[k] + res.disturbance[k]
+
+        def acc(qs, vs, f=f):  # type: ignore[no-untyped-def]
+            return robot.forward_dynamics(qs, vs, robot.structure_matrix(qs) @ f)
+
+        h, q, v = DEFAULT_DT, res.q[k], res.v[k]
+        k1 = acc(q, v)
+        k2 = acc(q + h / 2 * v, v + h / 2 * k1)
+        k3 = acc(q + h / 2 * (v + h / 2 * k1), v + h / 2 * k2)
+        k4 = acc(q + h * (v + h / 2 * k2), v + h * k3)
+        v1 = v + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        q1 = q + h * v + h * h / 6 * (k1 + k2 + k3)
+        np.testing.assert_allclose(res.q[k + 1], q1, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(res.v[k + 1], v1, rtol=0, atol=1e-11)
 
 
 def test_hold_and_stage_agree_at_the_default_step(robot, traj) -> None:  # type: ignore[no-untyped-def]

@@ -61,6 +61,11 @@ class Status(str, enum.Enum):
         return self.value
 
 
+#: Status codes of the simulation's records (index = code), the order of :class:`Status`.
+STATUS_NAMES = tuple(s.value for s in Status)
+STATUS_CODES: dict[str, int] = {name: code for code, name in enumerate(STATUS_NAMES)}
+
+
 @dataclass(frozen=True, slots=True)
 class Allocation:
     """Tensions with the evidence that they solve the problem.
@@ -213,6 +218,8 @@ class Allocator(abc.ABC):
         self._c_list: list[float] = []
         self._weighted = False
         self._previous: FloatArray | None = None
+        # the last answer of a compiled solve_into: (record, row), read by ``previous``
+        self._into: tuple[FloatArray, int] | None = None
 
     # --- construction helpers ----------------------------------------------------------------
 
@@ -231,10 +238,14 @@ class Allocator(abc.ABC):
     def reset(self) -> None:
         """Forget the previous tensions (rate limit, ``"previous"`` reference, warm start)."""
         self._previous = None
+        self._into = None
 
     @property
     def previous(self) -> FloatArray | None:
         """Tensions of the last call [N], or None after construction or :meth:`reset`."""
+        if self._into is not None:
+            rec, k = self._into
+            return np.array(rec[k, : self._m])
         return self._previous
 
     def _configure(self, m: int) -> None:
@@ -336,6 +347,7 @@ class Allocator(abc.ABC):
             self._configure(A.shape[1])
         alloc = self._solve(A, tau, t0)
         self._previous = alloc.tensions
+        self._into = None
         if self.strict and alloc.status is Status.INFEASIBLE:
             raise InfeasibleTorque(
                 f"no tensions within the bounds give tau={tau.tolist()} N·m; the closest "
@@ -345,9 +357,30 @@ class Allocator(abc.ABC):
             )
         return alloc
 
+    def solve_into(self, A: FloatArray, tau: FloatArray, rec: FloatArray, k: int) -> None:
+        """:meth:`solve` for the simulation loop: its answer written into row k of ``rec``.
+
+        ``rec[k] = [F (m) [N], status code (:data:`STATUS_CODES`), residual [N·m], margin]``.
+        The same tensions and evidence as :meth:`solve` (subclasses may use a compiled kernel
+        for the common case and must then give the same answer to rounding); no
+        :class:`Allocation` object is made. The checks and errors are those of :meth:`solve`.
+        ``A`` and ``tau`` must be float64 arrays (as the loop's are).
+        """
+        write_record(rec, k, self.solve(A, tau))
+
     @abc.abstractmethod
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
         """Solve one checked problem; ``t0`` is the ``perf_counter`` at the start of solve."""
+
+
+def write_record(rec: FloatArray, k: int, alloc: Allocation) -> None:
+    """rec[k] = [F, status code, residual, margin] (see :meth:`Allocator.solve_into`)."""
+    m = alloc.tensions.size
+    row = rec[k]
+    row[:m] = alloc.tensions
+    row[m] = STATUS_CODES[alloc.status]
+    row[m + 1] = alloc.residual
+    row[m + 2] = alloc.margin
 
 
 def evidence(

@@ -93,60 +93,6 @@ def certified_tensions(
     return F, residual
 
 
-def certified_tensions_3x4(
-    rows: list[list[float]],
-    tau: list[float],
-    h: list[float],
-    c: list[float],
-    lo: list[float],
-    hi: list[float],
-    nu: list[float],
-    tol_residual: float,
-) -> tuple[list[float], float] | None:
-    """:func:`certified_tensions` for a 3×4 problem in plain floats (no numpy call).
-
-    F_j(ν) = clip(c_j − (Aᵀν)_j / h_j, lo_j, hi_j), then ‖A F(ν) − τ‖ by
-    :func:`residual_3x4`; NaN in ν gives NaN tensions and is rejected.
-
-    Args:
-        rows: The three rows of A (4 floats each) [N·m/N].
-        tau: Joint torque (3 floats) [N·m].
-        h: Diagonal of H (4 floats).
-        c: Reference tensions (4 floats) [N].
-        lo: Lower bounds (4 floats) [N].
-        hi: Upper bounds (4 floats) [N].
-        nu: Candidate multipliers (3 floats).
-        tol_residual: Largest accepted residual [N·m].
-
-    Returns:
-        (F(ν) as 4 floats [N], residual [N·m]), or None.
-    """
-    a, b, e = rows
-    n0, n1, n2 = nu
-    F = []
-    for j in range(4):
-        z = c[j] - (a[j] * n0 + b[j] * n1 + e[j] * n2) / h[j]
-        lj = lo[j]
-        uj = hi[j]
-        F.append(lj if z < lj else (uj if z > uj else z))
-    residual = residual_3x4(rows, tau, F)
-    if not residual <= tol_residual:  # also rejects NaN
-        return None
-    return F, residual
-
-
-def residual_3x4(rows: list[list[float]], tau: list[float], F: list[float]) -> float:
-    """Equality residual ‖A F − τ‖₂ of a 3×4 system in floats [N·m]."""
-    f0, f1, f2, f3 = F
-    (a0, a1, a2, a3), (b0, b1, b2, b3), (e0, e1, e2, e3) = rows
-    t0, t1, t2 = tau
-    return math.hypot(
-        a0 * f0 + a1 * f1 + a2 * f2 + a3 * f3 - t0,
-        b0 * f0 + b1 * f1 + b2 * f2 + b3 * f3 - t1,
-        e0 * f0 + e1 * f1 + e2 * f2 + e3 * f3 - t2,
-    )
-
-
 def dual_newton(
     A: FloatArray,
     tau: FloatArray,

@@ -29,6 +29,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin.allocation._kernels import POINT_TOL, RANK_TOL
+from cdrr_pin.allocation._kernels import interval as _lambda_interval
+from cdrr_pin.allocation._kernels import interval_into as _interval_into
+from cdrr_pin.allocation._kernels import null_and_particular as _null_and_particular
 from cdrr_pin.allocation.base import (
     Allocation,
     Allocator,
@@ -37,114 +41,10 @@ from cdrr_pin.allocation.base import (
     make_allocation,
     new_allocation,
 )
-from cdrr_pin.allocation.exact import exact_solve, residual_3x4
+from cdrr_pin.allocation.exact import exact_solve
 from cdrr_pin.errors import InvalidArgument, ShapeError, UnsupportedRedundancy
 
-RANK_TOL = 1e-12
-"""Relative size of ‖ξ‖ (product of singular values) below which A is taken as rank-deficient."""
-
-
-POINT_TOL = 1e-10
-"""[N] an interval of λ that is empty by less than this is a single point (rounding)."""
-
-
-def null_vector_3x4(rows: list[list[float]]) -> list[float] | None:
-    """Unit null vector ξ of a 3×4 matrix, in floats (Eq. 13).
-
-    ξ_j = (−1)^j det(A without column j): the generalised cross product of the rows.
-
-    Args:
-        rows: The three rows of A (4 floats each) [N·m/N].
-
-    Returns:
-        ξ with unit norm and Σξ ≥ 0; None when A is rank-deficient (‖ξ‖, the product of the
-        singular values, below ``RANK_TOL``·‖A‖_F³).
-    """
-    a, b, e = rows
-    a0, a1, a2, a3 = a
-    b0, b1, b2, b3 = b
-    e0, e1, e2, e3 = e
-    m01 = b0 * e1 - b1 * e0
-    m02 = b0 * e2 - b2 * e0
-    m03 = b0 * e3 - b3 * e0
-    m12 = b1 * e2 - b2 * e1
-    m13 = b1 * e3 - b3 * e1
-    m23 = b2 * e3 - b3 * e2
-    x0 = a1 * m23 - a2 * m13 + a3 * m12
-    x1 = a2 * m03 - a0 * m23 - a3 * m02
-    x2 = a0 * m13 - a1 * m03 + a3 * m01
-    x3 = a1 * m02 - a0 * m12 - a2 * m01
-    nrm = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2 + x3 * x3)
-    fro2 = (
-        a0 * a0
-        + a1 * a1
-        + a2 * a2
-        + a3 * a3
-        + b0 * b0
-        + b1 * b1
-        + b2 * b2
-        + b3 * b3
-        + e0 * e0
-        + e1 * e1
-        + e2 * e2
-        + e3 * e3
-    )
-    if not nrm > RANK_TOL * fro2 * math.sqrt(fro2):
-        return None
-    s = 1.0 / nrm if x0 + x1 + x2 + x3 >= 0 else -1.0 / nrm
-    return [x0 * s, x1 * s, x2 * s, x3 * s]
-
-
-_OTHER_COLUMNS = ((1, 2, 3), (0, 2, 3), (0, 1, 3), (0, 1, 2))
-
-
-def null_and_particular_3x4(
-    rows: list[list[float]], tau: list[float]
-) -> tuple[list[float], list[float]] | None:
-    """Unit null vector ξ and minimum-norm solution F_p = A⁺τ of a 3×4 system, in floats.
-
-    ξ from :func:`null_vector_3x4` (Eq. 13); F_p from Cramer's rule on the three columns with
-    the largest determinant (the largest |ξ_j| marks the column left out), projected
-    orthogonally to ξ (Eqs. 11-12).
-
-    Args:
-        rows: The three rows of A (4 floats each) [N·m/N].
-        tau: Joint torque (3 floats) [N·m].
-
-    Returns:
-        (ξ, F_p), with ξ of unit norm and Σξ ≥ 0; None when A is rank-deficient.
-    """
-    xi = null_vector_3x4(rows)
-    if xi is None:
-        return None
-    x0, x1, x2, x3 = xi
-    j = 0
-    big = abs(x0)
-    if abs(x1) > big:
-        j, big = 1, abs(x1)
-    if abs(x2) > big:
-        j, big = 2, abs(x2)
-    if abs(x3) > big:
-        j = 3
-    i, k, l = _OTHER_COLUMNS[j]
-    a, b, e = rows
-    p0, p1, p2 = a[i], b[i], e[i]
-    q0, q1, q2 = a[k], b[k], e[k]
-    r0, r1, r2 = a[l], b[l], e[l]
-    t0, t1, t2 = tau
-    c0 = q1 * r2 - q2 * r1
-    c1 = q2 * r0 - q0 * r2
-    c2 = q0 * r1 - q1 * r0
-    inv = 1.0 / (p0 * c0 + p1 * c1 + p2 * c2)
-    y = [
-        (t0 * c0 + t1 * c1 + t2 * c2) * inv,
-        (p0 * (t1 * r2 - t2 * r1) + p1 * (t2 * r0 - t0 * r2) + p2 * (t0 * r1 - t1 * r0)) * inv,
-        (p0 * (q1 * t2 - q2 * t1) + p1 * (q2 * t0 - q0 * t2) + p2 * (q0 * t1 - q1 * t0)) * inv,
-    ]
-    y.insert(j, 0.0)
-    y0, y1, y2, y3 = y
-    p = y0 * x0 + y1 * x1 + y2 * x2 + y3 * x3
-    return xi, [y0 - p * x0, y1 - p * x1, y2 - p * x2, y3 - p * x3]
+_SHAPE_3X4 = (3, 4)
 
 
 def null_and_particular(A: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray] | None:
@@ -174,24 +74,10 @@ def lambda_interval(
         lo: Lower bounds [N].
         hi: Upper bounds [N].
     """
-    lam_lo = -math.inf
-    lam_hi = math.inf
-    for f, x, l, u in zip(Fp, xi, lo, hi, strict=True):
-        if x > 0.0:
-            v = (l - f) / x
-            w = (u - f) / x
-        elif x < 0.0:
-            v = (u - f) / x
-            w = (l - f) / x
-        elif l <= f <= u:
-            continue
-        else:
-            return math.inf, -math.inf
-        if v > lam_lo:
-            lam_lo = v
-        if w < lam_hi:
-            lam_hi = w
-    return lam_lo, lam_hi
+    f64 = np.float64
+    return _lambda_interval(
+        np.asarray(Fp, f64), np.asarray(xi, f64), np.asarray(lo, f64), np.asarray(hi, f64)
+    )
 
 
 def interval_tensions(
@@ -217,68 +103,6 @@ def interval_tensions(
         ½ Σ h_i (F_p,i + ξ_i λ − c_i)² clipped to [λ_lo, λ_hi] (None when that interval is
         empty), and the interval's width λ_hi − λ_lo [N] (negative when empty).
     """
-    if (h is None or c is None) and len(xi) == 4:
-        return _min_norm_tensions_4(xi, Fp, lo, hi)
-    return _interval_tensions_any(xi, Fp, lo, hi, h, c)
-
-
-def _min_norm_tensions_4(
-    xi: list[float], Fp: list[float], lo: list[float], hi: list[float]
-) -> tuple[list[float] | None, float]:
-    """:func:`interval_tensions` for four cables and the minimum-norm tensions, unrolled.
-
-    The same operations in the same order as :func:`_interval_tensions_any` (the same bits),
-    without its per-cable loops: ≈ 1 µs instead of ≈ 2.5 µs.
-    """
-    f0, f1, f2, f3 = Fp
-    x0, x1, x2, x3 = xi
-    l0, l1, l2, l3 = lo
-    u0, u1, u2, u3 = hi
-    lam_lo = -math.inf
-    lam_hi = math.inf
-    for f, x, l, u in ((f0, x0, l0, u0), (f1, x1, l1, u1), (f2, x2, l2, u2), (f3, x3, l3, u3)):
-        if x > 0.0:
-            v = (l - f) / x
-            w = (u - f) / x
-        elif x < 0.0:
-            v = (u - f) / x
-            w = (l - f) / x
-        elif l <= f <= u:
-            continue
-        else:
-            return None, -math.inf
-        if v > lam_lo:
-            lam_lo = v
-        if w < lam_hi:
-            lam_hi = w
-    if lam_lo > lam_hi:
-        if lam_lo - lam_hi > POINT_TOL:
-            return None, lam_hi - lam_lo
-        lam_lo = lam_hi = 0.5 * (lam_lo + lam_hi)  # a one-point interval, up to rounding
-    lam = -(f0 * x0) - f1 * x1 - f2 * x2 - f3 * x3  # ≈ 0: F_p ⟂ ξ
-    lam = lam_lo if lam < lam_lo else (lam_hi if lam > lam_hi else lam)
-    v0 = f0 + x0 * lam
-    v1 = f1 + x1 * lam
-    v2 = f2 + x2 * lam
-    v3 = f3 + x3 * lam
-    F = [
-        l0 if v0 < l0 else (u0 if v0 > u0 else v0),
-        l1 if v1 < l1 else (u1 if v1 > u1 else v1),
-        l2 if v2 < l2 else (u2 if v2 > u2 else v2),
-        l3 if v3 < l3 else (u3 if v3 > u3 else v3),
-    ]
-    return F, lam_hi - lam_lo
-
-
-def _interval_tensions_any(
-    xi: list[float],
-    Fp: list[float],
-    lo: list[float],
-    hi: list[float],
-    h: list[float] | None = None,
-    c: list[float] | None = None,
-) -> tuple[list[float] | None, float]:
-    """:func:`interval_tensions` for any number of cables, weighted or not (per-cable loops)."""
     lam_lo, lam_hi = lambda_interval(Fp, xi, lo, hi)
     if lam_lo > lam_hi:
         if lam_lo - lam_hi > POINT_TOL:
@@ -306,9 +130,12 @@ def _interval_tensions_any(
 def null_and_particular_any(
     A: FloatArray, tau: FloatArray
 ) -> tuple[list[float], list[float]] | None:
-    """ξ and F_p as float lists: the plain-float formulas for 3×4, one SVD otherwise."""
-    if A.shape == (3, 4):
-        return null_and_particular_3x4(A.tolist(), tau.tolist())
+    """ξ and F_p as float lists: the compiled 3×4 formulas, one SVD otherwise."""
+    if A.shape == _SHAPE_3X4:
+        xi, fp = np.empty(4), np.empty(4)
+        if not _null_and_particular(A, tau, xi, fp):
+            return None
+        return xi.tolist(), fp.tolist()
     sol = null_and_particular(A, tau)
     return None if sol is None else (sol[0].tolist(), sol[1].tolist())
 
@@ -319,7 +146,7 @@ class LambdaIntervalAllocator(Allocator):
     Finds the interval of λ in F = F_p + ξ λ that keeps every tension within its bounds and the
     λ in it that minimises ½‖W(F − F_ref)‖² (the minimum-norm tensions by default). The
     allocation's ``margin`` is the interval's width [N] (ξ has unit norm). 3×4 problems run in
-    plain Python floats; other n×(n+1) sizes use one SVD.
+    one compiled kernel (:mod:`cdrr_pin.allocation._kernels`); other n×(n+1) sizes use one SVD.
 
     Infeasible τ (empty interval): the least-wrench-error tensions, status ``"infeasible"``. A
     rank-deficient A (a singular configuration): the exact general method, status
@@ -338,6 +165,31 @@ class LambdaIntervalAllocator(Allocator):
 
     name = "interval"
 
+    _compiled = False  # solve_into may use the compiled kernel (see _on_configure)
+
+    def _on_configure(self, m: int) -> None:
+        # solve_into's kernel path: four cables, a box that does not depend on the previous
+        # answer (no rate limit) and a fixed reference
+        self._compiled = m == 4 and self.max_rate is None and self._reference_mode != "previous"
+        self._row = np.empty((1, 7))  # solve's scratch record row
+
+    def solve_into(self, A: FloatArray, tau: FloatArray, rec: FloatArray, k: int) -> None:
+        """:meth:`solve` into row k of ``rec`` (see :meth:`Allocator.solve_into`).
+
+        3×4 problems without a rate limit or a ``"previous"`` reference go straight to the
+        compiled kernel, without :meth:`solve`'s checks and result object; anything it does
+        not handle (rank-deficient A, empty interval, non-finite τ, other sizes) through
+        :meth:`solve`.
+        """
+        if (
+            self._compiled
+            and A.shape == _SHAPE_3X4
+            and _interval_into(A, tau, self._lo, self._hi, self._h, self._c, self._weighted, rec, k)
+        ):
+            self._into = (rec, k)
+            return
+        super().solve_into(A, tau, rec, k)
+
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
         n, m = A.shape
         if m != n + 1:
@@ -345,17 +197,29 @@ class LambdaIntervalAllocator(Allocator):
                 f"LambdaIntervalAllocator handles exactly one redundant cable (m = n + 1), got "
                 f"A of shape {A.shape} (redundancy {m - n}); use OsqpAllocator for other cases"
             )
-        if self.max_rate is not None and self._previous is not None:
+        if n == 3:
             lo_a, hi_a = self._box()
-            lo, hi = lo_a.tolist(), hi_a.tolist()
+            row = self._row
+            if _interval_into(A, tau, lo_a, hi_a, self._h, self._target(), self._weighted, row, 0):
+                return new_allocation(
+                    row[0, :4].copy(),
+                    Status.OPTIMAL,
+                    float(row[0, 5]),
+                    0.0,  # bound violation: F is clipped to the box
+                    float(row[0, 6]),
+                    0,
+                    time.perf_counter() - t0,
+                    math.hypot(*tau.tolist()),
+                    "interval",
+                )
+            width = float(row[0, 6])
+            return self._exact(A, tau, t0, None if width == -math.inf else width)
+        if self.max_rate is not None and self._previous is not None:
+            lo_b, hi_b = self._box()
+            lo, hi = lo_b.tolist(), hi_b.tolist()
         else:
             lo, hi = self._lo_list, self._hi_list
-        if n == 3:  # plain floats from here to the result: no numpy call on 4-vectors
-            rows = A.tolist()
-            t = tau.tolist()
-            sol = null_and_particular_3x4(rows, t)
-        else:
-            sol = null_and_particular_any(A, tau)
+        sol = null_and_particular_any(A, tau)
         if sol is None:
             return self._exact(A, tau, t0, None)
         xi, Fp = sol
@@ -365,22 +229,16 @@ class LambdaIntervalAllocator(Allocator):
             F, width = interval_tensions(xi, Fp, lo, hi)
         if F is None:
             return self._exact(A, tau, t0, width)
-        if n == 3:
-            residual = residual_3x4(rows, t, F)
-            tau_norm = math.hypot(*t)
-        else:
-            r = A @ np.array(F) - tau
-            residual = math.sqrt(r.dot(r))
-            tau_norm = math.sqrt(tau.dot(tau))
+        r = A @ np.array(F) - tau
         return new_allocation(
             np.array(F),
             Status.OPTIMAL,
-            residual,
+            math.sqrt(r.dot(r)),
             0.0,  # bound violation: F is clipped to the box
             width,
             0,
             time.perf_counter() - t0,
-            tau_norm,
+            math.sqrt(tau.dot(tau)),
             "interval",
         )
 

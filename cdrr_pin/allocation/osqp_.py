@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from cdrr_pin.allocation._kernels import certify_into as _certify_into
 from cdrr_pin.allocation.base import (
     CERTIFY_TOL,
     FEASIBILITY_TOL,
@@ -44,16 +45,18 @@ from cdrr_pin.allocation.base import (
     Status,
     make_allocation,
     new_allocation,
+    write_record,
 )
-from cdrr_pin.allocation.exact import certified_tensions, certified_tensions_3x4, exact_solve
+from cdrr_pin.allocation.exact import certified_tensions, exact_solve
 from cdrr_pin.allocation.interval import (
     interval_tensions,
     lambda_interval,
     null_and_particular,
     null_and_particular_any,
-    null_vector_3x4,
 )
 from cdrr_pin.errors import InvalidArgument
+
+_SHAPE_3X4 = (3, 4)
 
 DEFAULT_SETTINGS: dict[str, Any] = {
     "eps_abs": 1e-6,
@@ -94,6 +97,8 @@ class OsqpAllocator(Allocator):
     """
 
     name = "osqp"
+
+    _compiled = False  # solve_into may use the compiled certificate (see _on_configure)
 
     def __init__(
         self,
@@ -169,9 +174,6 @@ class OsqpAllocator(Allocator):
         self._infty = infty
         self._write_box(self._lo, self._hi)
 
-    def _on_configure(self, m: int) -> None:
-        self._solver = None
-
     def _write_box(self, lo: FloatArray, hi: FloatArray) -> None:
         """Write the bounds rows of OSQP's l ≤ C F ≤ u (clipped to OSQP_INFTY)."""
         n = self._n
@@ -179,8 +181,46 @@ class OsqpAllocator(Allocator):
         self._u[n:] = np.minimum(hi, self._infty)
         self._box_written = (lo, hi)
 
-    def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
-        n, m = A.shape
+    def _on_configure(self, m: int) -> None:
+        self._solver = None
+        # solve_into's compiled certificate: 3×4 problems whose box and reference do not
+        # depend on the previous answer (no rate limit, no "previous" reference)
+        self._compiled = m == 4 and self.max_rate is None and self._reference_mode != "previous"
+        self._row = np.empty((1, 7))  # the 3×4 certificate's scratch record row
+
+    def solve_into(self, A: FloatArray, tau: FloatArray, rec: FloatArray, k: int) -> None:
+        """:meth:`solve` into row k of ``rec`` (see :meth:`Allocator.solve_into`).
+
+        The same OSQP calls; for 3×4 problems (without a rate limit or a ``"previous"``
+        reference) the certificate and the margin are computed by a compiled kernel, and a
+        failed certificate goes on to the same fallback as :meth:`solve`.
+        """
+        if not (self._compiled and A.shape == _SHAPE_3X4 and self._solver is not None):
+            super().solve_into(A, tau, rec, k)
+            return
+        t = tau.tolist()
+        tau_norm = math.hypot(*t)
+        if not math.isfinite(tau_norm):  # let solve raise its NonFiniteError
+            super().solve_into(A, tau, rec, k)
+            return
+        t0 = time.perf_counter()
+        status_ok, iters, sol, y, lo, hi, c = self._run(A, tau)
+        if status_ok and _certify_into(
+            A, tau, self._h, c, lo, hi, y, CERTIFY_TOL * (1.0 + tau_norm), rec, k
+        ):
+            self._into = (rec, k)
+            return
+        alloc = self._answer(A, tau, t0, status_ok, iters, sol, y, lo, hi, c)
+        self._previous = alloc.tensions
+        self._into = None
+        write_record(rec, k, alloc)
+
+    def _run(
+        self, A: FloatArray, tau: FloatArray
+    ) -> tuple[bool, int, Any, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Update OSQP's problem to (A, τ) and solve it: (solved?, iterations, solution,
+        multipliers y, the call's bounds lo, hi, and reference c)."""
+        n = A.shape[0]
         if self._solver is None or n != self._n:
             self._setup(A, tau)
         lo, hi = self._box()
@@ -213,37 +253,40 @@ class OsqpAllocator(Allocator):
             iters = int(res.info.iter)
             sol = res
             y = res.y
-        small = n == 3 and m == 4  # plain floats for the certificate and the evidence
-        if small:
-            rows = A.tolist()
-            t = tau.tolist()
-            tau_norm = math.hypot(*t)
-        else:
-            tau_norm = math.sqrt(tau.dot(tau))
+        return status_ok, iters, sol, y, lo, hi, c
+
+    def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
+        status_ok, iters, sol, y, lo, hi, c = self._run(A, tau)
+        return self._answer(A, tau, t0, status_ok, iters, sol, y, lo, hi, c)
+
+    def _answer(
+        self,
+        A: FloatArray,
+        tau: FloatArray,
+        t0: float,
+        status_ok: bool,
+        iters: int,
+        sol: Any,
+        y: FloatArray,
+        lo: FloatArray,
+        hi: FloatArray,
+        c: FloatArray,
+    ) -> Allocation:
+        """Certify OSQP's answer, or replace it by the exact fallback."""
+        n, m = A.shape
+        small = n == 3 and m == 4
+        tau_norm = math.sqrt(tau.dot(tau))
         if status_ok:
             tol_cert = CERTIFY_TOL * (1.0 + tau_norm)
             if small:
-                lo_l, hi_l = (
-                    (self._lo_list, self._hi_list) if lo is self._lo else (lo.tolist(), hi.tolist())
-                )
-                c_l = self._c_list if c is self._c else c.tolist()
-                cert = certified_tensions_3x4(
-                    rows, t, self._h_list, c_l, lo_l, hi_l, y[:n].tolist(), tol_cert
-                )
-                if cert is not None:
-                    F_l, residual = cert
-                    xi = null_vector_3x4(rows)
-                    if xi is None:
-                        margin = -math.inf
-                    else:  # F_l solves A F = τ: it is a particular solution as good as F_p
-                        lam_lo, lam_hi = lambda_interval(F_l, xi, lo_l, hi_l)
-                        margin = lam_hi - lam_lo
+                row = self._row
+                if _certify_into(A, tau, self._h, c, lo, hi, y, tol_cert, row, 0):
                     return new_allocation(
-                        np.array(F_l),
+                        row[0, :4].copy(),
                         Status.OPTIMAL,
-                        residual,
+                        float(row[0, 5]),
                         0.0,  # bound violation: F(ν) is clipped to the box
-                        margin,
+                        float(row[0, 6]),
                         iters,
                         time.perf_counter() - t0,
                         tau_norm,

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from cdrr_pin.allocation._kernels import null_and_particular
 from cdrr_pin.allocation.base import Allocation, Allocator, FloatArray, Status, make_allocation
-from cdrr_pin.allocation.interval import null_and_particular_3x4
 
 
 class PseudoInverseAllocator(Allocator):
@@ -32,9 +32,9 @@ class PseudoInverseAllocator(Allocator):
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
         F: FloatArray | None = None
         if A.shape == (3, 4):
-            sol = null_and_particular_3x4(A.tolist(), tau.tolist())
-            if sol is not None:
-                F = np.array(sol[1])
+            xi, fp = np.empty(4), np.empty(4)
+            if null_and_particular(A, tau, xi, fp):
+                F = fp
         if F is None:
             F = np.asarray(np.linalg.lstsq(A, tau, rcond=None)[0], dtype=np.float64)
         return make_allocation(A, tau, F, self._lo, self._hi, Status.UNCONSTRAINED, "pinv", t0)

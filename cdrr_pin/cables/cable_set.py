@@ -36,6 +36,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from cdrr_pin._toml import read_toml
+from cdrr_pin.cables._kernels import structure_into as _structure_into
 from cdrr_pin.errors import CableSetError, FrameNotFound
 
 FloatArray = NDArray[np.float64]
@@ -372,6 +373,21 @@ class CableGeometry:
         """A(q) = J_cᵀ (nv×m), Eqs. 6-9: τ = A F [N·m/N]."""
         jac, wt, l2 = self._wrenches(model, data, q)
         return self._structure(jac, wt, np.sqrt(l2))
+
+    def structure_into(
+        self, model: pin.Model, data: pin.Data, q: FloatArray, out: FloatArray
+    ) -> FloatArray:
+        """:meth:`structure_matrix` written into ``out`` (nv×m), by a compiled kernel.
+
+        The simulation loop's version: one Pinocchio call, the placements, one kernel call
+        (≈ 3 µs instead of ≈ 8 µs). It agrees with :meth:`structure_matrix` to rounding (the
+        tests check 1e-13). ``q`` is not validated.
+        """
+        jac = pin.computeJointJacobians(model, data, q)
+        hs = tuple(map(_HOMOGENEOUS, self._pick(data.oMi.tolist())))
+        if _structure_into(self._q, hs, jac, self.support, out) < MIN_LENGTH:
+            self._check_lengths(self.lengths(model, data, q), q)
+        return out
 
     def _structure(self, jac: FloatArray, wt: FloatArray, lengths: FloatArray) -> FloatArray:
         """A = (Jᵀ W̃) ∘ (S / L): the support mask and the normalisation in one product."""

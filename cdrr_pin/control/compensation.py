@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cdrr_pin.control import defaults
+from cdrr_pin.control._kernels import compensated_feedback as _compensated_feedback
 from cdrr_pin.control._params import common_size, positive_array, to_json
 from cdrr_pin.errors import ControlError
 
@@ -95,6 +96,7 @@ class IndependentJointCompensation:
                 f"({to_json(self.beta0)}) [N·m·rad]: lower beta_min or raise beta0"
             )
         self._d1, self._d2, self._d3 = (float(x) for x in d)
+        self._phi1 = np.atleast_1d(self.phi)  # for the compiled control law
         self._neg_inv_psi = -1.0 / self.psi
         # After this elapsed time every β_i sits on its floor: skip the exponential.
         self._t_floor = float(np.max(self.psi * np.log(self.beta0 / self.beta_min)))
@@ -169,6 +171,37 @@ class IndependentJointCompensation:
         x /= beta
         out: FloatArray = np.minimum(np.maximum(x, -rho), rho)
         return out
+
+    def with_pd(
+        self,
+        t: float,
+        kp: FloatArray,
+        kd: FloatArray,
+        q: FloatArray,
+        q_d: FloatArray,
+        v: FloatArray,
+        v_d: FloatArray,
+        a_d: FloatArray,
+    ) -> FloatArray:
+        """−K_P e − K_D ė + Δμ(t), Eq. 42 with Eq. 56, in one compiled call [N·m].
+
+        The same as ``-kp * e - kd * e_dot + delta_mu(t, e, e_dot, v, a_d)`` (to rounding),
+        advancing the boundary layer likewise. ``kp``, ``kd``: 1-D arrays, length 1 or n.
+        """
+        return _compensated_feedback(
+            kp,
+            kd,
+            q,
+            q_d,
+            v,
+            v_d,
+            a_d,
+            self._phi1,
+            np.atleast_1d(self._advance(t)),
+            self._d1,
+            self._d2,
+            self._d3,
+        )
 
     def params(self) -> dict[str, object]:
         """δ, φ, ψ, β0, β_min and θ's definition (JSON-serialisable)."""

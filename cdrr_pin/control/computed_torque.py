@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin.control._kernels import pd_feedback as _pd_feedback
 from cdrr_pin.control._params import model_and_gains, to_json
 from cdrr_pin.control.base import Controller
 
@@ -56,8 +57,7 @@ class ComputedTorque(Controller):
         a_d: FloatArray,
     ) -> FloatArray:
         """τ = M(q)(q̈_d − K_D ė − K_P e) + C q̇ + G [N·m] (inputs not validated)."""
-        a = a_d - self.kd * (v - v_d)
-        a -= self.kp * (q - q_d)
+        a = _pd_feedback(np.array(a_d), self.kp, self.kd, q, q_d, v, v_d)  # q̈_d − K_P e − K_D ė
         tau: FloatArray = pin.rnea(self._model, self._data, q, v, a)
         return tau
 

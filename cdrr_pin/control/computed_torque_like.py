@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin.control._kernels import pd_feedback as _pd_feedback
 from cdrr_pin.control._params import common_size, positive_array, to_json
 from cdrr_pin.control.base import Controller
 from cdrr_pin.control.compensation import IndependentJointCompensation
@@ -57,8 +58,8 @@ class ComputedTorqueLike(Controller):
                     f"parameters have {compensation.size}: use one entry per joint"
                 )
         self.compensation = compensation
-        self._neg_kp = -self.kp
-        self._neg_kd = -self.kd
+        self._kp1 = np.atleast_1d(self.kp)  # the kernels take 1-D per-joint arrays
+        self._kd1 = np.atleast_1d(self.kd)
 
     @property
     def name(self) -> str:  # type: ignore[override]
@@ -82,12 +83,10 @@ class ComputedTorqueLike(Controller):
         a_d: FloatArray,
     ) -> FloatArray:
         """u = −K_D ė − K_P e + Δμ, Eq. 42 [N·m] (inputs not validated)."""
-        e = q - q_d
-        ed = v - v_d
-        u: FloatArray = self._neg_kp * e
-        u += self._neg_kd * ed
-        if self.compensation is not None:
-            u += self.compensation.delta_mu(t, e, ed, v, a_d)
+        comp = self.compensation
+        if comp is None:
+            return _pd_feedback(np.zeros(q.size), self._kp1, self._kd1, q, q_d, v, v_d)
+        u: FloatArray = comp.with_pd(t, self._kp1, self._kd1, q, q_d, v, v_d, a_d)
         return u
 
     def params(self) -> dict[str, object]:

@@ -8,6 +8,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin.control._kernels import lyapunov_feedback as _lyapunov_feedback
+from cdrr_pin.control._kernels import shifted_acceleration as _shifted_acceleration
 from cdrr_pin.control._params import model_and_gains, positive_float, to_json
 from cdrr_pin.control.base import Controller
 
@@ -28,8 +30,8 @@ class LyapunovController(Controller):
     (Eq. 27 with Eq. 29; expanded, it is Eq. 30). It is evaluated as
     ``rnea(q, q̇, q̈_s) − C(q, q̇)(ė + εe) − K_D ė − K_P e``: RNEA gives M q̈_s + C q̇ + G and
     q̇_s − q̇ = −(ė + εe), so two Pinocchio calls per step. With z = ė + εe the last three
-    terms are −(C + K_D) z − (K_P − ε K_D) e, which is how they are computed (fewer small
-    array operations). With the exact model the closed
+    terms are −(C + K_D) z − (K_P − ε K_D) e, which is how they are computed (by compiled
+    kernels around the two Pinocchio calls). With the exact model the closed
     loop is M(ë + εė) + C(ė + εe) + K_D ė + K_P e = 0 (Eq. 32) and Ḣ = −ε eᵀK_P e − ėᵀK_D ė
     (Eq. 36).
 
@@ -50,10 +52,7 @@ class LyapunovController(Controller):
     def __init__(self, robot: CableRobot, kp: ArrayLike, kd: ArrayLike, epsilon: float) -> None:
         self.kp, self.kd, self._model, self._data = model_and_gains(robot, kp, kd)
         self.epsilon = positive_float("epsilon", epsilon, units="1/s")
-        self._eps = np.full(
-            self.kp.size, self.epsilon
-        )  # array × array is faster than float × array
-        self._kd_matrix = np.diag(self.kd)  # K_D [N·m·s/rad]
+        self._a_s = np.empty(self.kp.size)  # q̈_s, a buffer (Pinocchio copies its inputs)
         self._kp_shifted = self.kp - self.epsilon * self.kd  # K_P − ε K_D [N·m/rad]
 
     def reset(self) -> None:
@@ -69,14 +68,10 @@ class LyapunovController(Controller):
         a_d: FloatArray,
     ) -> FloatArray:
         """T of Eq. 27 [N·m] (see the class docstring; inputs not validated)."""
-        eps = self._eps
-        e = q - q_d
-        ed = v - v_d
-        z = eps * e
-        z += ed  # ė + εe = q̇ − q̇_s
-        tau: FloatArray = pin.rnea(self._model, self._data, q, v, a_d - eps * ed)
-        tau -= (pin.computeCoriolisMatrix(self._model, self._data, q, v) + self._kd_matrix).dot(z)
-        tau -= self._kp_shifted * e
+        a_s = _shifted_acceleration(a_d, v, v_d, self.epsilon, self._a_s)
+        tau: FloatArray = pin.rnea(self._model, self._data, q, v, a_s)
+        coriolis = pin.computeCoriolisMatrix(self._model, self._data, q, v)
+        _lyapunov_feedback(tau, coriolis, self.kd, self._kp_shifted, self.epsilon, q, q_d, v, v_d)
         return tau
 
     def params(self) -> dict[str, object]:

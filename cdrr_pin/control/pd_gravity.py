@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin.control._kernels import pd_feedback as _pd_feedback
 from cdrr_pin.control._params import model_and_gains, to_json
 from cdrr_pin.control.base import Controller
 
@@ -54,9 +55,7 @@ class PDGravity(Controller):
     ) -> FloatArray:
         """τ = −K_P e − K_D ė + G(q) [N·m] (inputs not validated)."""
         tau: FloatArray = pin.computeGeneralizedGravity(self._model, self._data, q)
-        tau -= self.kp * (q - q_d)
-        tau -= self.kd * (v - v_d)
-        return tau
+        return _pd_feedback(tau, self.kp, self.kd, q, q_d, v, v_d)
 
     def params(self) -> dict[str, object]:
         """``name``, ``kp`` [N·m/rad], ``kd`` [N·m·s/rad]."""

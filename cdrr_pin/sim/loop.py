@@ -28,8 +28,12 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from cdrr_pin.allocation.base import write_record
 from cdrr_pin.errors import InvalidArgument, SimulationDiverged, UnstableTimeStep
-from cdrr_pin.sim.result import STATUS_CODES, SimResult
+from cdrr_pin.sim._kernels import applied_into as _applied_into
+from cdrr_pin.sim._kernels import finish_into as _finish_into
+from cdrr_pin.sim._kernels import stage_into as _stage_into
+from cdrr_pin.sim.result import SimResult
 from cdrr_pin.sim.schedules import (
     ConstantPlant,
     DisturbanceSchedule,
@@ -276,10 +280,11 @@ class Simulation:
         self.allocator.reset()
         dt = self.dt
         m = self.robot.ncables
+        n = self.robot.nv
         k_all = steps + 1
         t_grid = np.arange(k_all, dtype=np.float64)
         t_grid *= dt  # t_k = k dt [s]
-        omega_all = self.disturbance.values(t_grid, m)
+        omega_all = np.ascontiguousarray(self.disturbance.values(t_grid, m), dtype=np.float64)
         omega_on: list[bool] = np.any(omega_all != 0.0, axis=1).tolist()
         plant_idx = self.schedule.index(t_grid).astype(np.int8)
         # the plant's own Pinocchio data, so that nothing else the robot does can touch it
@@ -288,35 +293,28 @@ class Simulation:
         geo = self.robot.cable_geometry
         geo_model, geo_data = self.robot.model, self.robot.model.createData()
 
-        # Per-step records are appended to lists (one cheap call each) and stacked once at the
-        # end: the state arrays are new objects every step, never modified after they are made.
-        # The tensions are copied into a preallocated array, since an allocator may hand out a
-        # buffer it reuses.
-        q_rec: list[FloatArray] = []
-        v_rec: list[FloatArray] = []
+        # Records are preallocated and written row by row, each row once: the controller gets
+        # q_k, v_k as rows of the state records (never modified afterwards). The allocator
+        # writes rec[k] = [F (m), status code, residual, margin]; the commanded torques (new
+        # arrays from the controller) are collected in a list and stacked at the end.
+        q_rec = np.empty((k_all, n))
+        v_rec = np.empty((k_all, n))
+        q_rec[0], v_rec[0] = self.q0, self.v0
+        app_rec = np.empty((k_all, n))
+        rec = np.empty((k_all, m + 3))
         tau_rec: list[FloatArray] = []
-        app_rec: list[FloatArray] = []
-        f_rec = np.empty((k_all, m))
-        # the allocation's evidence per step (not the Allocation objects: 100 001 of them
-        # would hold tens of MB until the end of the run)
-        status = np.empty(k_all, dtype=np.int8)
-        margin = np.empty(k_all)
-        residual = np.empty(k_all)
-        codes = STATUS_CODES
+        a_mat = np.empty((n, m))  # A(q_k), overwritten every step
 
         torque = self.controller.torque
-        solve = self.allocator.solve
-        structure = geo.structure_matrix
+        solve_into = _solve_into(self.allocator)
+        structure_into = geo.structure_into
         aba = pin.aba
         rk4 = self.integrator == "rk4"
         stage = self.cable_update == "stage"
-        n = self.robot.nv
-        # semi-implicit Euler: the step as an array (array * array is cheaper than float * array)
-        dts = np.full(n, dt)
         # RK4: every stage state (q_s, v_s) and the next state are linear combinations of the
-        # rows of b = [q; v; k1; k2; k3; k4], so each costs one small product (2×6)·(6×n).
-        # The rows of the stages not yet computed hold the previous step's (finite) values,
-        # which the zero coefficients drop exactly; b starts as [q0; v0; 0; 0; 0; 0].
+        # rows of b = [q; v; k1; k2; k3; k4] (sim/_kernels.py). The rows of the stages not yet
+        # computed hold the previous step's (finite) values, which the zero coefficients drop
+        # exactly; b starts as [q0; v0; 0; 0; 0; 0].
         h, h2, h6 = dt, 0.5 * dt, dt / 6.0
         c_stage2 = np.array([[1.0, h2, 0.0, 0.0, 0.0, 0.0], [0.0, 1.0, h2, 0.0, 0.0, 0.0]])
         c_stage3 = np.array([[1.0, h2, h2 * h2, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, h2, 0.0, 0.0]])
@@ -326,73 +324,61 @@ class Simulation:
         )
         b = np.zeros((6, n))
         b[0], b[1] = self.q0, self.v0
+        qs = np.empty(n)  # stage state, overwritten at every stage
+        vs = np.empty(n)
+        a_stage = np.empty((n, m))  # A(q_s) with cable_update="stage"
         limit2 = DIVERGENCE_SPEED**2
-        q = self.q0.copy()
-        v = self.v0.copy()
         every = max(1, k_all // 100)
         diverged: tuple[int, str] | None = None
         references = zip(traj.q[:k_all], traj.v[:k_all], traj.a[:k_all], strict=True)
+        k = 0
         started = time.perf_counter()
 
         for k, (q_d, v_d, a_d) in enumerate(references):
-            a_mat = structure(geo_model, geo_data, q)
+            q = q_rec[k]
+            v = v_rec[k]
+            structure_into(geo_model, geo_data, q, a_mat)
             tau = torque(k * dt, q, v, q_d, v_d, a_d)
-            alloc = solve(a_mat, tau)
-            f = alloc.tensions
-            f_rec[k] = f
-            f_applied = f + omega_all[k] if omega_on[k] else f
-            applied = a_mat.dot(f_applied)
-            q_rec.append(q)
-            v_rec.append(v)
             tau_rec.append(tau)
-            app_rec.append(applied)
-            status[k] = codes[alloc.status]
-            margin[k] = alloc.margin
-            residual[k] = alloc.residual
+            solve_into(a_mat, tau, rec, k)
+            _applied_into(a_mat, rec, k, omega_all, omega_on[k], app_rec)
             if k == steps:
                 break
+            applied = app_rec[k]
             model, data = models[plant_of[k]]
-            if rk4:
-                # Classical RK4 on (q, v): q_s, v_s = c_s b with
+            if rk4 and not stage:
+                # Classical RK4 on (q, v) with the torque held:
                 # q2 = q + h/2 v,           v2 = v + h/2 k1,
                 # q3 = q + h/2 v2,          v3 = v + h/2 k2,
                 # q4 = q + h v3,            v4 = v + h k3,
                 # q⁺ = q + h v + h²/6 (k1 + k2 + k3), v⁺ = v + h/6 (k1 + 2 k2 + 2 k3 + k4).
-                b[2] = aba(model, data, q, v, applied)
-                if stage:
-                    s = c_stage2.dot(b)
-                    q_s = s[0]
-                    tau_s = structure(geo_model, geo_data, q_s).dot(f_applied)
-                    b[3] = aba(model, data, q_s, s[1], tau_s)
-                    s = c_stage3.dot(b)
-                    q_s = s[0]
-                    tau_s = structure(geo_model, geo_data, q_s).dot(f_applied)
-                    b[4] = aba(model, data, q_s, s[1], tau_s)
-                    s = c_stage4.dot(b)
-                    q_s = s[0]
-                    tau_s = structure(geo_model, geo_data, q_s).dot(f_applied)
-                    b[5] = aba(model, data, q_s, s[1], tau_s)
-                else:
-                    s = c_stage2.dot(b)
-                    b[3] = aba(model, data, s[0], s[1], applied)
-                    s = c_stage3.dot(b)
-                    b[4] = aba(model, data, s[0], s[1], applied)
-                    s = c_stage4.dot(b)
-                    b[5] = aba(model, data, s[0], s[1], applied)
-                x = c_next.dot(b)  # a new array each step: its rows are recorded as they are
-                q = x[0]
-                v = x[1]
-                b[:2] = x
-            else:
-                v = v + dts * aba(model, data, q, v, applied)
-                q = q + dts * v
+                _stage_into(c_stage2, b, 2, aba(model, data, q, v, applied), qs, vs)
+                _stage_into(c_stage3, b, 3, aba(model, data, qs, vs, applied), qs, vs)
+                _stage_into(c_stage4, b, 4, aba(model, data, qs, vs, applied), qs, vs)
+                vv = _finish_into(c_next, b, aba(model, data, qs, vs, applied), q_rec, v_rec, k + 1)
+            elif rk4:
+                # the same RK4 with the tensions held and A(q_s) at every stage
+                f_applied = rec[k, :m] + omega_all[k] if omega_on[k] else rec[k, :m]
+                _stage_into(c_stage2, b, 2, aba(model, data, q, v, applied), qs, vs)
+                tau_s = structure_into(geo_model, geo_data, qs, a_stage).dot(f_applied)
+                _stage_into(c_stage3, b, 3, aba(model, data, qs, vs, tau_s), qs, vs)
+                tau_s = structure_into(geo_model, geo_data, qs, a_stage).dot(f_applied)
+                _stage_into(c_stage4, b, 4, aba(model, data, qs, vs, tau_s), qs, vs)
+                tau_s = structure_into(geo_model, geo_data, qs, a_stage).dot(f_applied)
+                vv = _finish_into(c_next, b, aba(model, data, qs, vs, tau_s), q_rec, v_rec, k + 1)
+            else:  # semi-implicit Euler: v⁺ = v + h q̈(q, v), q⁺ = q + h v⁺
+                v_next = v + dt * aba(model, data, q, v, applied)
+                v_rec[k + 1] = v_next
+                q_rec[k + 1] = q + dt * v_next
+                vv = float(v_next.dot(v_next))
             # every stage derivative enters v⁺, so a finite v⁺ below the limit means a finite,
             # bounded step (q⁺ is then finite too)
-            if not v.dot(v) < limit2:
+            if not vv < limit2:
+                v_next = v_rec[k + 1]
                 diverged = (
                     k + 1,
                     "non-finite state"
-                    if not np.isfinite(v).all()
+                    if not np.isfinite(v_next).all()
                     else f"joint rate above {DIVERGENCE_SPEED:g} rad/s",
                 )
                 break
@@ -402,20 +388,19 @@ class Simulation:
         if progress is not None and diverged is None:
             progress(1.0)
 
-        kept = len(q_rec)  # samples 0..k: the diverged state itself is not recorded
-        status, margin, residual = status[:kept], margin[:kept], residual[:kept]
+        kept = k + 1  # samples 0..k: the diverged state itself is not recorded
         result = self._result(
             kept,
             t_grid,
-            np.array(q_rec),
-            np.array(v_rec),
-            np.array(tau_rec),
-            np.array(app_rec),
-            f_rec[:kept],
+            q_rec[:kept],
+            v_rec[:kept],
+            np.array(tau_rec[:kept]),
+            app_rec[:kept],
+            rec[:kept, :m],
             omega_all,
-            status,
-            margin,
-            residual,
+            rec[:kept, m].astype(np.int8),
+            rec[:kept, m + 1],
+            rec[:kept, m + 2],
             plant_idx,
             wall,
             steps,
@@ -494,6 +479,18 @@ class Simulation:
             upper_limits=robot.upper_limits,
             meta=meta,
         )
+
+
+def _solve_into(allocator: Any) -> Callable[[FloatArray, FloatArray, FloatArray, int], None]:
+    """The allocator's ``solve_into``, or an adapter for one that only has ``solve``."""
+    method = getattr(allocator, "solve_into", None)
+    if method is not None:
+        return method  # type: ignore[no-any-return,unused-ignore]
+
+    def solve_into(A: FloatArray, tau: FloatArray, rec: FloatArray, k: int) -> None:
+        write_record(rec, k, allocator.solve(A, tau))
+
+    return solve_into
 
 
 def hand_positions(robot: CableRobot, q: FloatArray) -> FloatArray:

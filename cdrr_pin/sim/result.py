@@ -12,12 +12,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cdrr_pin._io import atomic_write
+from cdrr_pin.allocation.base import STATUS_CODES, STATUS_NAMES
 
 FloatArray = NDArray[np.float64]
 
-#: Allocation status codes stored in the ``status`` array (index = code).
-STATUS_NAMES = ("optimal", "fallback", "infeasible", "unconstrained", "inaccurate")
-STATUS_CODES = {name: code for code, name in enumerate(STATUS_NAMES)}
+# STATUS_CODES / STATUS_NAMES: the codes of the ``status`` array, re-exported from allocation
+__all__ = ["STATUS_CODES", "STATUS_NAMES", "SimResult", "trapezoid"]
 
 _ARRAYS = (
     "t",
