@@ -82,12 +82,16 @@ def main(argv: list[str] | None = None) -> int:
         f"structure matrix A(q): median [25th-75th percentile] µs per call, "
         f"{repeat} batches of {number}"
     )
-    header = f"{'robot':<34} {'method':<36} {'median':>8} {'spread':>17} {'ratio':>7}"
+    header = f"{'robot':<34} {'method':<41} {'median':>8} {'spread':>17} {'ratio':>7}"
     print(header)
     print("-" * len(header))
     for label, (robot, q) in robots.items():
         data = robot.model.createData()
         geo = robot.cable_geometry
+        out = np.empty((robot.nv, robot.ncables))
+        np.testing.assert_allclose(
+            geo.structure_into(robot.model, data, q, out), robot.structure_matrix(q), atol=1e-12
+        )
         np.testing.assert_allclose(
             robot.structure_matrix(q), per_cable_structure_matrix(robot, data, q), atol=1e-12
         )
@@ -98,6 +102,10 @@ def main(argv: list[str] | None = None) -> int:
                 lambda g=geo, r=robot, q=q: g.structure_matrix(r.model, r.data, q),
             ),
             (
+                "  (compiled: structure_into, the loop's)",
+                lambda g=geo, r=robot, q=q, out=out: g.structure_into(r.model, r.data, q, out),
+            ),
+            (
                 "per-cable frame Jacobians (baseline)",
                 lambda r=robot, d=data, q=q: per_cable_structure_matrix(r, d, q),
             ),
@@ -105,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
         timings = [(name, time_call(fn, number, repeat)) for name, fn in rows]
         base = timings[-1][1][0]
         for name, (med, q1, q3) in timings:
-            print(f"{label:<34} {name:<36} {med:>8.2f} {q1:>8.2f}-{q3:<8.2f} {base / med:>6.2f}x")
+            print(f"{label:<34} {name:<41} {med:>8.2f} {q1:>8.2f}-{q3:<8.2f} {base / med:>6.2f}x")
     print("ratio = baseline median / this median, measured in the same run")
     return 0
 

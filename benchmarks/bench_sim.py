@@ -7,10 +7,11 @@ For every controller × allocator it prints the median wall time per step of
 repeats, the real-time factor (simulated s / wall s) and a breakdown per step:
 
 - dynamics: the four ``pinocchio.aba`` calls of an RK4 step with the plant model;
-- geometry: ``CableGeometry.structure_matrix`` (once per step with held geometry);
-- allocation: ``allocator.solve``;
+- geometry: ``CableGeometry.structure_into`` (once per step with held geometry);
+- allocation: ``allocator.solve_into`` (the loop's call: no result object);
 - controller: ``controller.torque``;
-- bookkeeping: the rest (numpy glue of the integrator, records, result).
+- bookkeeping: the rest (the RK4 stage kernels, the applied torque, records, result and hand
+  positions).
 
 Each component is timed in isolation on the run's own recorded inputs (states, torques,
 references), replayed over every step in the run's order, so that warm starts, internal state
@@ -28,6 +29,7 @@ import statistics
 import time
 from collections.abc import Callable
 
+import numpy as np
 import pinocchio as pin
 
 import cdrr_pin
@@ -74,8 +76,10 @@ def breakdown(sim: Simulation, res: SimResult, samples: int, repeats: int) -> di
     refs = list(zip(res.q_des[:k], res.v_des[:k], res.a_des[:k], strict=True))
     ts = list(res.t[:k])
     mats = [geo.structure_matrix(model, data, q) for q in qs]
-    aba, structure = pin.aba, geo.structure_matrix
-    torque, solve = sim.controller.torque, sim.allocator.solve
+    aba, structure_into = pin.aba, geo.structure_into
+    torque, solve_into = sim.controller.torque, sim.allocator.solve_into
+    out = np.empty((robot.nv, robot.ncables))
+    rec = np.empty((k, robot.ncables + 3))
 
     def dynamics() -> None:
         for q, v, tau in zip(qs, vs, applied, strict=True):
@@ -86,12 +90,12 @@ def breakdown(sim: Simulation, res: SimResult, samples: int, repeats: int) -> di
 
     def geometry() -> None:
         for q in qs:
-            structure(model, data, q)
+            structure_into(model, data, q, out)
 
     def allocation() -> None:
         sim.allocator.reset()
-        for a, tau in zip(mats, taus, strict=True):
-            solve(a, tau)
+        for i, (a, tau) in enumerate(zip(mats, taus, strict=True)):
+            solve_into(a, tau, rec, i)
 
     def control() -> None:
         sim.controller.reset()
@@ -145,7 +149,7 @@ def main(argv: list[str] | None = None) -> None:
             assert res is not None
             per_step = [1e6 * w / steps for w in walls]
             med = statistics.median(per_step)
-            parts = breakdown(sim, res, steps, 1)
+            parts = breakdown(sim, res, steps, repeats)
             book = med - sum(parts.values())
             spread = f"{min(per_step):.1f}-{max(per_step):.1f}"
             print(
