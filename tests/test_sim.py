@@ -20,6 +20,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -100,21 +101,44 @@ def energy(robot: cdrr_pin.CableRobot, q: FloatArray, v: FloatArray) -> FloatArr
     )
 
 
-def passive_energy_drift(robot: cdrr_pin.CableRobot, integrator: str, dt: float) -> FloatArray:
-    """Relative energy error |E(t) − E(0)|/|E(0)| of a 2 s passive swing."""
-    traj = plan(robot, paper_hand_path(robot), paper.PHI0, 2.0, 1e-3)
-    v0 = np.array([0.5, -1.0, 2.0])  # [rad/s] a swing through a good part of the workspace
+@dataclass
+class Hold:
+    """A reference that holds q0 (t, q, v, a, hand_des sampled at dt): enough for ZeroTorque."""
+
+    t: FloatArray
+    q: FloatArray
+    v: FloatArray
+    a: FloatArray
+    hand_des: FloatArray
+
+    @classmethod
+    def at(cls, q0: FloatArray, duration: float, dt: float) -> Hold:
+        k = round(duration / dt) + 1
+        zeros = np.zeros((k, q0.size))
+        return cls(np.arange(k) * dt, zeros + q0, zeros, zeros, np.zeros((k, 3)))
+
+    def resample(self, dt: float) -> Hold:
+        return Hold.at(self.q[0], float(self.t[-1]), dt)
+
+
+SWING_V0 = np.array([0.5, -1.0, 2.0])  # [rad/s] a swing through a good part of the workspace
+
+
+def passive_energy_drift(
+    robot: cdrr_pin.CableRobot, integrator: str, dt: float, duration: float = 2.0
+) -> FloatArray:
+    """Relative energy error |E(t) − E(0)|/|E(0)| of a passive swing from phi0."""
     sim = Simulation(
         ZeroTorque(),
         PseudoInverseAllocator(0.0, np.inf),
-        traj,
+        Hold.at(np.array(paper.PHI0), duration, dt),
         robot,
         dt=dt,
         integrator=integrator,
         check_dt="off",
-        v0=v0,
+        v0=SWING_V0,
     )
-    res = sim.run(2.0)
+    res = sim.run(duration)
     assert np.array_equal(res.tensions, np.zeros_like(res.tensions))  # passive indeed
     assert np.array_equal(res.tau_applied, np.zeros_like(res.tau_applied))
     assert np.ptp(res.q, axis=0).min() > 0.1  # [rad] every joint moved
@@ -127,17 +151,36 @@ def test_passive_plant_energy_rk4(robot: cdrr_pin.CableRobot) -> None:
     assert drift.max() < 1e-6  # measured 4.0e-11
 
 
-def test_passive_plant_energy_semi_implicit_euler(robot: cdrr_pin.CableRobot) -> None:
-    """Bounded by a first-order error: halving dt halves it.
+def velocity_form_drift(robot: cdrr_pin.CableRobot, dt: float, duration: float) -> FloatArray:
+    """The explicit velocity form v⁺ = v + h q̈(q, v), q⁺ = q + h v⁺, written out here."""
+    q, v = np.array(paper.PHI0), SWING_V0.copy()
+    qs, vs = [q], [v]
+    for _ in range(round(duration / dt)):
+        v = v + dt * robot.forward_dynamics(q, v, np.zeros(3))
+        q = q + dt * v
+        qs.append(q)
+        vs.append(v)
+    e = energy(robot, np.array(qs), np.array(vs))
+    return np.abs(e - e[0]) / abs(e[0])
 
-    The velocity form v⁺ = v + h M⁻¹(τ − C v − G), q⁺ = q + h v⁺ is not symplectic for this arm
-    (M depends on q, so H is not separable): the energy error grows about linearly in time
-    (measured at 1 ms: 6.5e-3 after 2 s, 6.4e-2 after 20 s; at 0.5 ms: half of that).
+
+def test_passive_plant_energy_symplectic_euler_is_bounded(robot: cdrr_pin.CableRobot) -> None:
+    """integrator="euler": first order, and bounded in time (no drift).
+
+    The explicit velocity form is not symplectic for this arm (M depends on q, so H is not
+    separable): its energy error grows about linearly in time, which this test shows too, so
+    the boundedness check can tell the two apart.
     """
-    coarse = passive_energy_drift(robot, "euler", 1e-3).max()
-    fine = passive_energy_drift(robot, "euler", 5e-4).max()
-    assert coarse < 1e-2  # measured 6.5e-3
-    assert 1.7 < coarse / fine < 2.3  # first order (measured 2.0)
+    short = passive_energy_drift(robot, "euler", 1e-3, 2.0).max()
+    long = passive_energy_drift(robot, "euler", 1e-3, 20.0).max()
+    fine = passive_energy_drift(robot, "euler", 5e-4, 2.0).max()
+    assert short < 5e-3  # measured 1.8e-3
+    assert 1.7 < short / fine < 2.3  # first order (measured 2.0)
+    assert long < 1.5 * short  # bounded: 10x the time, not 10x the error (measured 1.96e-3)
+    explicit_short = velocity_form_drift(robot, 1e-3, 2.0).max()
+    explicit_long = velocity_form_drift(robot, 1e-3, 20.0).max()
+    # the velocity form drifts: measured 6.5e-3 after 2 s, 6.4e-2 after 20 s
+    assert explicit_long > 5.0 * explicit_short
 
 
 # --- one step against the textbook RK4 with the scheduled plant ---------------------------------

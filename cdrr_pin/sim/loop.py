@@ -8,8 +8,8 @@ At each sample t_k = k·dt:
    holds its command; with ``cable_update="stage"`` the tensions are held but the cable
    geometry A(q) is re-evaluated at every integrator stage instead;
 4. the plant's own forward dynamics (ABA, Eq. 31 with M⁻¹) advance the state by RK4 (default)
-   or semi-implicit Euler. The plant is the schedule's robot at t_k, which may differ from the
-   controller's model (the paper's 1.1× mass uncertainty).
+   or symplectic (semi-implicit) Euler in momentum form. The plant is the schedule's robot at
+   t_k, which may differ from the controller's model (the paper's 1.1× mass uncertainty).
 
 The controller and the allocator are the only places a user's choice enters; the loop itself
 only composes them.
@@ -173,7 +173,8 @@ class Simulation:
         plant: The plant robot, or a :class:`PlantSchedule` (model uncertainty).
         disturbance: Ω(t) added to the tensions (default none).
         dt: Time step [s] (default 0.1 ms, see :data:`DEFAULT_DT`).
-        integrator: ``"rk4"`` (default) or ``"euler"`` (semi-implicit).
+        integrator: ``"rk4"`` (default) or ``"euler"`` (symplectic Euler, see
+            :func:`symplectic_euler_step`).
         cable_update: ``"hold"`` (A(q_k) held over the step, default) or ``"stage"`` (A
             re-evaluated at each integrator stage with the tensions held).
         check_dt: ``"raise"`` (default) refuses a step that the linearised closed loop makes
@@ -366,11 +367,13 @@ class Simulation:
                 _stage_into(c_stage4, b, 4, aba(model, data, qs, vs, tau_s), qs, vs)
                 tau_s = structure_into(geo_model, geo_data, qs, a_stage).dot(f_applied)
                 vv = _finish_into(c_next, b, aba(model, data, qs, vs, tau_s), q_rec, v_rec, k + 1)
-            else:  # semi-implicit Euler: v⁺ = v + h q̈(q, v), q⁺ = q + h v⁺
-                v_next = v + dt * aba(model, data, q, v, applied)
-                v_rec[k + 1] = v_next
-                q_rec[k + 1] = q + dt * v_next
-                vv = float(v_next.dot(v_next))
+            else:  # symplectic Euler (see symplectic_euler_step)
+                euler = symplectic_euler_step(model, data, q, v, applied, dt)
+                if euler is None:
+                    diverged = (k + 1, "the implicit Euler step did not converge (reduce dt)")
+                    break
+                q_rec[k + 1], v_rec[k + 1] = euler
+                vv = float(euler[1].dot(euler[1]))
             # every stage derivative enters v⁺, so a finite v⁺ below the limit means a finite,
             # bounded step (q⁺ is then finite too)
             if not vv < limit2:
@@ -479,6 +482,56 @@ class Simulation:
             upper_limits=robot.upper_limits,
             meta=meta,
         )
+
+
+EULER_TOL = 1e-14
+"""Relative change of v⁺ at which the symplectic Euler iteration stops."""
+EULER_MAX_ITER = 50
+
+
+def symplectic_euler_step(
+    model: pin.Model, data: pin.Data, q: FloatArray, v: FloatArray, tau: FloatArray, h: float
+) -> tuple[FloatArray, FloatArray] | None:
+    r"""One symplectic Euler step (momentum implicit, position explicit): (q⁺, v⁺).
+
+    For H(q, p) = ½ pᵀM(q)⁻¹p + V(q) with p = M(q) q̇ and the torque τ held, symplectic
+    Euler is p⁺ = p + h (τ − ∂H/∂q(q, p⁺)), q⁺ = q + h M(q)⁻¹p⁺. With u = M(q)⁻¹p⁺ and
+    −∂H/∂q = ∂L/∂q = C(q, u)ᵀu − G(q) (Pinocchio's C satisfies Ṁ = C + Cᵀ):
+
+    .. math::
+        M(q)\,u = M(q)\,v + h\,(	au + C(q, u)^T u - G(q)), \qquad
+        q^+ = q + h\,u, \qquad v^+ = M(q^+)^{-1} M(q)\,u
+
+    u is found by fixed-point iteration from the explicit step v + h q̈(q, v) (a contraction
+    for h‖M⁻¹‖‖∂(Cᵀu)/∂u‖ < 1: a few iterations at these steps). The arm's M depends on q,
+    so H is not separable and the explicit velocity form v⁺ = v + h q̈(q, v), q⁺ = q + h v⁺
+    is not symplectic (its energy error grows linearly in time); this form is, so the energy
+    error of a passive swing stays bounded.
+
+    Returns:
+        (q⁺ [rad], v⁺ [rad/s]), or None when the iteration does not settle to ``EULER_TOL``
+        in ``EULER_MAX_ITER`` iterations (the step is too large for the motion).
+    """
+    mass = _symmetric(pin.crba(model, data, q))
+    m_inv = np.linalg.inv(mass)
+    rhs = mass.dot(v) + h * (tau - pin.computeGeneralizedGravity(model, data, q))
+    u = v + h * pin.aba(model, data, q, v, tau)
+    for _ in range(EULER_MAX_ITER):
+        u_next = m_inv.dot(rhs + h * pin.computeCoriolisMatrix(model, data, q, u).T.dot(u))
+        step = u_next - u
+        u = u_next
+        if not math.isfinite(u.dot(u)):
+            return None
+        if math.sqrt(step.dot(step)) <= EULER_TOL * (1.0 + math.sqrt(u.dot(u))):
+            q_next = q + h * u
+            mass_next = _symmetric(pin.crba(model, data, q_next))
+            return q_next, np.linalg.solve(mass_next, mass.dot(u))
+    return None
+
+
+def _symmetric(upper: FloatArray) -> FloatArray:
+    """The symmetric matrix whose upper triangle is that of ``upper`` (CRBA fills it)."""
+    return np.triu(upper) + np.triu(upper, 1).T
 
 
 def _solve_into(allocator: Any) -> Callable[[FloatArray, FloatArray, FloatArray, int], None]:
