@@ -367,12 +367,23 @@ def test_compiled_3x4_null_space_and_particular_solution_match_the_svd():
     assert not null_and_particular(RANDOM[0].A, np.array([1.0, np.nan, 0.0]), xi, fp)
 
 
+def _numpy_interval(fp, xi, lo, hi):  # type: ignore[no-untyped-def]
+    """[λ_lo, λ_hi] of lo ≤ F_p + ξλ ≤ hi by masked numpy divisions (Eqs. 14-15)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a, b = (lo - fp) / xi, (hi - fp) / xi
+    low = np.where(xi > 0, a, np.where(xi < 0, b, -np.inf))
+    high = np.where(xi > 0, b, np.where(xi < 0, a, np.inf))
+    stuck = (xi == 0) & ((fp < lo) | (fp > hi))
+    return (np.inf, -np.inf) if stuck.any() else (low.max(), high.min())
+
+
 @pytest.mark.parametrize("weighted", [False, True])
-def test_compiled_3x4_interval_matches_the_general_loop_on_the_svd_solution(weighted):
-    """Kernel (minors, Cramer) against the per-cable Python loop fed by the SVD (Eqs. 10-15),
-    including empty intervals, one-point boxes and cables the null space does not move."""
+def test_compiled_3x4_interval_matches_an_svd_and_numpy_computation(weighted):
+    """Kernel (minors, Cramer, per-cable interval) against the SVD null space and particular
+    solution, the interval by numpy masks and the parabola's vertex (Eqs. 10-15), including
+    empty intervals and narrow boxes."""
     from cdrr_pin.allocation._kernels import interval_into
-    from cdrr_pin.allocation.interval import interval_tensions, null_and_particular
+    from cdrr_pin.allocation.interval import null_and_particular
 
     rng = np.random.default_rng(19)
     row = np.empty((1, 7))
@@ -386,19 +397,28 @@ def test_compiled_3x4_interval_matches_the_general_loop_on_the_svd_solution(weig
         ok = interval_into(p.A, p.tau, lo, hi, h, c, weighted, row, 0)
         sol = null_and_particular(p.A, p.tau)
         assert sol is not None
-        xi, fp = sol[0].tolist(), sol[1].tolist()
-        args = (h.tolist(), c.tolist()) if weighted else ()
-        F, width = interval_tensions(xi, fp, lo.tolist(), hi.tolist(), *args)
-        assert row[0, 6] == pytest.approx(width, rel=1e-7, abs=1e-7)
-        if F is None:
+        xi, fp = sol
+        lam_lo, lam_hi = _numpy_interval(fp, xi, lo, hi)
+        assert row[0, 6] == pytest.approx(lam_hi - lam_lo, rel=1e-7, abs=1e-7)
+        if lam_lo - lam_hi > 1e-9:
             assert not ok
             empty += 1
             continue
         assert ok
+        vertex = -np.sum(h * xi * (fp - c)) / np.sum(h * xi * xi)
+        F = np.clip(fp + xi * np.clip(vertex, lam_lo, lam_hi), lo, hi)
         np.testing.assert_allclose(row[0, :4], F, rtol=0, atol=1e-7)
         assert row[0, 5] <= 1e-9 * (1.0 + np.linalg.norm(p.tau))
         agree += 1
     assert agree > 400 and empty > 20  # both branches exercised
+
+
+def test_a_cable_the_null_space_cannot_move_out_of_bounds_is_infeasible_with_no_margin():
+    """ξ_0 = 0 (A's first row touches only cable 0) and τ_0 asks 200 N of it: no λ helps."""
+    A = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]])
+    a = LambdaIntervalAllocator(1.0, 150.0).solve(A, np.array([200.0, 10.0, 10.0]))
+    assert a.status == "infeasible" and a.margin == -np.inf
+    assert a.tensions[0] == 150.0
 
 
 def test_compiled_certificate_agrees_with_numpy_certificate():
@@ -455,6 +475,42 @@ def test_solve_into_writes_what_solve_returns(name, smooth_sequence):
         assert np.isnan(rec[0]).all() and np.isnan(rec[-1]).all()  # no other row touched
     with pytest.raises(NonFiniteError, match="tau"):
         into.solve_into(seq[0][0], np.array([0.0, np.nan, 1.0]), rec, 0)
+
+
+@pytest.mark.parametrize("cls", [LambdaIntervalAllocator, OsqpAllocator])
+def test_solve_into_checks_what_solve_checks(cls, smooth_sequence):
+    As, taus = smooth_sequence
+    alloc = cls(1.0, 150.0)
+    rec = np.empty((3, 7))
+    alloc.solve_into(As[0], taus[0], rec, 0)  # configured, and OSQP set up
+    with pytest.raises(ShapeError):
+        alloc.solve_into(As[0], taus[0][:2], rec, 1)
+    with pytest.raises(ShapeError):
+        alloc.solve_into(As[0], taus[0], np.empty((3, 5)), 1)
+    with pytest.raises(InvalidArgument, match="row k = 3"):
+        alloc.solve_into(As[0], taus[0], rec, 3)
+    bad = As[0].copy()
+    bad[1, 2] = np.nan
+    with pytest.raises(NonFiniteError, match="A"):
+        alloc.solve_into(bad, taus[0], rec, 1)
+    strict = cls(1.0, 150.0, strict=True)
+    strict.solve_into(As[0], taus[0], rec, 0)
+    with pytest.raises(InfeasibleTorque):
+        strict.solve_into(As[0], 1e4 * taus[0], rec, 1)
+    # and after all that, a good problem is still solved exactly (no poisoned warm start)
+    alloc.solve_into(As[1], taus[1], rec, 2)
+    assert rec[2, 4] == 0.0  # optimal
+    np.testing.assert_allclose(
+        rec[2, :4], LambdaIntervalAllocator(1.0, 150.0).solve(As[1], taus[1]).tensions, atol=1e-9
+    )
+
+
+@pytest.mark.parametrize("cls", [LambdaIntervalAllocator, OsqpAllocator])
+def test_float32_input_is_solved_in_double_precision(cls):
+    p = RANDOM[3]
+    a = cls(p.lo, p.hi).solve(p.A.astype(np.float32), p.tau.astype(np.float32))
+    A64, tau64 = p.A.astype(np.float32).astype(np.float64), p.tau.astype(np.float32)
+    assert np.linalg.norm(A64 @ a.tensions - tau64) <= 1e-9 * (1 + np.linalg.norm(tau64))
 
 
 def test_osqp_solve_into_falls_back_like_solve(smooth_sequence):

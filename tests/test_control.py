@@ -137,6 +137,21 @@ def test_ctl_without_model_is_pd_exactly():
         np.testing.assert_array_equal(u, -kd * (v - v_d) - kp * (q - q_d))
 
 
+def test_ctl_gains_that_do_not_fit_the_state_are_refused():
+    """Per-joint gains of another length: a ControlError, never a silent out-of-bounds read."""
+    q = np.zeros(3)
+    with pytest.raises(ControlError, match="kp has 2 entries but the state has 3 joints"):
+        ComputedTorqueLike([90.0, 80.0], 90.0).torque(0.0, q, q, q, q, q)
+    comp = IndependentJointCompensation(
+        delta=(6.0, 0.02, 0.2), phi=[0.08, 0.08], psi=0.5, beta0=1.0
+    )
+    with pytest.raises(ControlError, match="phi has 2 entries but the state has 3 joints"):
+        ComputedTorqueLike(90.0, 90.0, comp).torque(0.0, q, q, q, q, q)
+    np.testing.assert_array_equal(
+        ComputedTorqueLike([1.0, 2.0], 1.0).torque(0.0, *[np.ones(2)] * 5), 0.0
+    )
+
+
 def test_ctl_with_compensation_adds_delta_mu():
     ctrl = ComputedTorqueLike(90.0, 90.0, _default_compensation())
     twin = _default_compensation()

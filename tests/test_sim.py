@@ -151,6 +151,34 @@ def test_passive_plant_energy_rk4(robot: cdrr_pin.CableRobot) -> None:
     assert drift.max() < 1e-6  # measured 4.0e-11
 
 
+def test_symplectic_euler_step_solves_its_equations_with_a_torque(robot) -> None:  # type: ignore[no-untyped-def]
+    """One step with τ ≠ 0 against H(q, p) = ½ pᵀM(q)⁻¹p + V(q) by finite differences:
+    p⁺ = p + h (τ − ∂H/∂q(q, p⁺)) and q⁺ = q + h M(q)⁻¹p⁺ (no Coriolis matrix involved)."""
+    from cdrr_pin.sim.loop import symplectic_euler_step
+
+    model = robot.model
+    data = model.createData()
+
+    def mass(q):  # type: ignore[no-untyped-def]
+        return robot.mass_matrix(q)
+
+    def hamiltonian(q, p):  # type: ignore[no-untyped-def]
+        return 0.5 * p @ np.linalg.solve(mass(q), p) + pin.computePotentialEnergy(model, data, q)
+
+    q, v, tau, h = np.array(paper.PHI0), SWING_V0, np.array([1.5, -2.0, 0.7]), 1e-3
+    step = symplectic_euler_step(model, data, q, v, tau, h)
+    assert step is not None
+    q1, v1 = step
+    p1 = mass(q1) @ v1
+    eps = 1e-6
+    dh_dq = np.array(
+        [(hamiltonian(q + e, p1) - hamiltonian(q - e, p1)) / (2 * eps) for e in np.eye(3) * eps]
+    )
+    np.testing.assert_allclose(p1, mass(q) @ v + h * (tau - dh_dq), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(q1, q + h * np.linalg.solve(mass(q), p1), rtol=0, atol=1e-13)
+    assert np.abs(q1 - q).max() > 1e-4  # it moved
+
+
 def velocity_form_drift(robot: cdrr_pin.CableRobot, dt: float, duration: float) -> FloatArray:
     """The explicit velocity form v⁺ = v + h q̈(q, v), q⁺ = q + h v⁺, written out here."""
     q, v = np.array(paper.PHI0), SWING_V0.copy()
@@ -365,6 +393,10 @@ def test_plant_receives_the_allocators_tensions(robot, traj, allocator) -> None:
         alloc = replay.solve(a, res.tau_cmd[k])
         np.testing.assert_allclose(res.tensions[k], alloc.tensions, rtol=0, atol=1e-10)
         assert STATUS_CODES[alloc.status] == res.status[k]
+        # the evidence columns: each in its own place (the margin is an interval width in N,
+        # the residual a torque error in N·m, so a swap cannot pass)
+        assert res.margin[k] == pytest.approx(alloc.margin, rel=1e-6, abs=1e-8)
+        assert res.residual[k] == pytest.approx(alloc.residual, rel=1e-3, abs=1e-12)
         np.testing.assert_allclose(res.tau_applied[k], a @ res.tensions[k], rtol=0, atol=1e-12)
         if feasible[k]:
             tol = 1e-9 * (1.0 + np.linalg.norm(res.tau_cmd[k]))
@@ -394,7 +426,7 @@ def test_an_allocator_with_only_solve_gives_the_same_run(robot, traj) -> None:  
     duck = SolveOnly(interval(robot))
     res = run(robot, traj, "lyapunov", duration=0.05, allocator=duck)
     ref = run(robot, traj, "lyapunov", duration=0.05)
-    assert duck.calls == len(res.t)
+    assert duck.calls == len(res.t) + 1  # every step, and warm_up once before the clock
     np.testing.assert_allclose(res.tensions, ref.tensions, rtol=0, atol=1e-10)
     np.testing.assert_array_equal(res.status, ref.status)
     np.testing.assert_allclose(res.q, ref.q, rtol=0, atol=1e-13)

@@ -27,7 +27,9 @@ RANK_TOL = 1e-12
 POINT_TOL = 1e-10
 """[N] an interval of λ that is empty by less than this is a single point (rounding)."""
 
-OPTIMAL = float(STATUS_CODES["optimal"])
+OPTIMAL = 0.0  # the code of "optimal" (a literal: numba freezes globals into its cache)
+if STATUS_CODES["optimal"] != OPTIMAL:  # pragma: no cover - guards the literal
+    raise ImportError("allocation._kernels.OPTIMAL must be STATUS_CODES['optimal']")
 
 
 @kernel
@@ -162,14 +164,15 @@ def interval_into(
     F = F_p + ξ λ* clipped to the bounds, with λ* the vertex of ½ Σ h_j (F_p,j + ξ_j λ − c_j)²
     (λ* = −F_p·ξ ≈ 0 for the minimum-norm tensions, ``weighted`` False) clipped to
     [λ_lo, λ_hi]; the margin is the interval's width [N]. False for a rank-deficient A or a
-    non-finite τ (rec[k, 6] = −inf) and for an empty interval (rec[k, 6] = its negative width);
-    the tensions are then not written.
+    non-finite τ (rec[k, 6] = NaN) and for an empty interval (rec[k, 6] = its negative width,
+    −inf when a cable the null space does not move is out of its bounds); the tensions are
+    then not written. Shapes are not checked: (3, 4), (3,), and a row of 7.
     """
     row = rec[k]
     xi = np.empty(4)
     fp = np.empty(4)
     if not null_and_particular(A, tau, xi, fp):
-        row[6] = -math.inf
+        row[6] = math.nan
         return False
     lam_lo, lam_hi = interval(fp, xi, lo, hi)
     if lam_lo > lam_hi:

@@ -31,6 +31,10 @@ from cdrr_pin.errors import InfeasibleTorque, InvalidArgument, NonFiniteError, S
 
 FloatArray = NDArray[np.float64]
 
+_F64 = np.dtype(np.float64)
+_SHAPE_3X4 = (3, 4)
+_SHAPE_3 = (3,)
+
 FEASIBILITY_TOL = 1e-9
 """Tolerance of :attr:`Allocation.ok`: bounds to 1e-9 N, A F = τ to 1e-9·(1 + ‖τ‖) [N·m]."""
 
@@ -148,6 +152,9 @@ class Allocator(abc.ABC):
 
     name = "allocator"
 
+    _compiled = False
+    """Set by subclasses (in ``_on_configure``) whose ``solve_into`` has a compiled 3×4 path."""
+
     def __init__(
         self,
         f_min: ArrayLike,
@@ -215,7 +222,6 @@ class Allocator(abc.ABC):
         self._lo_list: list[float] = []
         self._hi_list: list[float] = []
         self._h_list: list[float] = []
-        self._c_list: list[float] = []
         self._weighted = False
         self._previous: FloatArray | None = None
         # the last answer of a compiled solve_into: (record, row), read by ``previous``
@@ -277,9 +283,9 @@ class Allocator(abc.ABC):
             c = np.zeros(m)
         self._m = m
         self._lo, self._hi, self._h, self._c = lo, hi, h, c
-        # the same values as float lists, for the plain-float paths of small problems
+        # the same values as float lists, for the interval method's per-cable loop (n ≠ 3)
         self._lo_list, self._hi_list = lo.tolist(), hi.tolist()
-        self._h_list, self._c_list = h.tolist(), c.tolist()
+        self._h_list = h.tolist()
         self._weighted = self._weights is not None or self._reference_mode is not None
         self._on_configure(m)
 
@@ -326,9 +332,9 @@ class Allocator(abc.ABC):
             InfeasibleTorque: Only with ``strict=True``, when τ is infeasible.
         """
         t0 = time.perf_counter()
-        try:
-            A = A if type(A) is np.ndarray else np.asarray(A, dtype=np.float64)
-            tau = tau if type(tau) is np.ndarray else np.asarray(tau, dtype=np.float64)
+        try:  # float64 arrays pass as they are; anything else is converted (float32 too)
+            A = A if type(A) is np.ndarray and A.dtype is _F64 else np.asarray(A, dtype=_F64)
+            tau = tau if type(tau) is np.ndarray and tau.dtype is _F64 else np.asarray(tau, _F64)
         except (TypeError, ValueError) as exc:
             raise ShapeError("A, tau", "(n, m) and (n,) arrays of numbers", str(exc)) from None
         if A.ndim != 2 or tau.shape != (A.shape[0],):
@@ -348,6 +354,11 @@ class Allocator(abc.ABC):
         alloc = self._solve(A, tau, t0)
         self._previous = alloc.tensions
         self._into = None
+        self._raise_if_strict(alloc, tau)
+        return alloc
+
+    def _raise_if_strict(self, alloc: Allocation, tau: FloatArray) -> None:
+        """With ``strict=True``: an infeasible allocation raises :class:`InfeasibleTorque`."""
         if self.strict and alloc.status is Status.INFEASIBLE:
             raise InfeasibleTorque(
                 f"no tensions within the bounds give tau={tau.tolist()} N·m; the closest "
@@ -355,7 +366,26 @@ class Allocator(abc.ABC):
                 f"{alloc.residual:.3g} N·m. Widen the bounds or change the command.",
                 alloc.residual,
             )
-        return alloc
+
+    def _compiled_ok(self, A: Any, tau: Any, rec: Any, k: int) -> bool:
+        """May ``solve_into`` take a compiled 3×4 path? Checks what the kernels cannot: the
+        configuration (see ``_compiled``), no rate limit, float64 arrays of shapes (3, 4) and
+        (3,), a float64 record of 7 columns and a row k inside it."""
+        return (
+            self._compiled
+            and self.max_rate is None
+            and type(A) is np.ndarray
+            and type(tau) is np.ndarray
+            and type(rec) is np.ndarray
+            and A.shape == _SHAPE_3X4
+            and tau.shape == _SHAPE_3
+            and A.dtype is _F64
+            and tau.dtype is _F64
+            and rec.dtype is _F64
+            and rec.ndim == 2
+            and rec.shape[1] == 7
+            and 0 <= k < rec.shape[0]
+        )
 
     def solve_into(self, A: FloatArray, tau: FloatArray, rec: FloatArray, k: int) -> None:
         """:meth:`solve` for the simulation loop: its answer written into row k of ``rec``.
@@ -363,8 +393,14 @@ class Allocator(abc.ABC):
         ``rec[k] = [F (m) [N], status code (:data:`STATUS_CODES`), residual [N·m], margin]``.
         The same tensions and evidence as :meth:`solve` (subclasses may use a compiled kernel
         for the common case and must then give the same answer to rounding); no
-        :class:`Allocation` object is made. The checks and errors are those of :meth:`solve`.
-        ``A`` and ``tau`` must be float64 arrays (as the loop's are).
+        :class:`Allocation` object is made. The checks and errors are those of :meth:`solve`:
+        anything a compiled path does not accept (other shapes or dtypes, non-finite input)
+        goes through :meth:`solve`.
+
+        Raises:
+            ShapeError: ``rec`` is not a 2-D array of m + 3 columns.
+            InvalidArgument: ``k`` is not a row of ``rec``.
+            (and what :meth:`solve` raises)
         """
         write_record(rec, k, self.solve(A, tau))
 
@@ -374,8 +410,18 @@ class Allocator(abc.ABC):
 
 
 def write_record(rec: FloatArray, k: int, alloc: Allocation) -> None:
-    """rec[k] = [F, status code, residual, margin] (see :meth:`Allocator.solve_into`)."""
+    """rec[k] = [F, status code, residual, margin] (see :meth:`Allocator.solve_into`).
+
+    Raises:
+        ShapeError: ``rec`` is not a 2-D array of m + 3 columns.
+        InvalidArgument: ``k`` is not a row of ``rec``.
+    """
     m = alloc.tensions.size
+    shape = np.shape(rec)
+    if len(shape) != 2 or shape[1] != m + 3:
+        raise ShapeError("rec", f"(k, {m + 3}): [F ({m}), status, residual, margin]", shape)
+    if not 0 <= k < shape[0]:
+        raise InvalidArgument(f"row k = {k} is outside the record's {shape[0]} rows")
     row = rec[k]
     row[:m] = alloc.tensions
     row[m] = STATUS_CODES[alloc.status]

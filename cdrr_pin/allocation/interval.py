@@ -16,8 +16,9 @@ optimum is its vertex clipped to the interval; for the minimum-norm tensions the
 
 For 3×4 problems the null vector is the generalised cross product of the rows of A (signed 3×3
 minors) and F_p comes from Cramer's rule on the three best-conditioned columns, projected
-orthogonally to ξ: a few hundred float operations in plain Python, no numpy call in between.
-:func:`solve_batch` does the same on stacks of problems with numpy, without a Python loop.
+orthogonally to ξ, in one compiled kernel (:mod:`cdrr_pin.allocation._kernels`); other sizes
+use one SVD and a per-cable loop. :func:`solve_batch` does the same on stacks of problems with
+numpy, without a Python loop.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from cdrr_pin.allocation._kernels import interval as _lambda_interval
 from cdrr_pin.allocation._kernels import interval_into as _interval_into
 from cdrr_pin.allocation._kernels import null_and_particular as _null_and_particular
 from cdrr_pin.allocation.base import (
+    _SHAPE_3X4,
     Allocation,
     Allocator,
     FloatArray,
@@ -43,8 +45,6 @@ from cdrr_pin.allocation.base import (
 )
 from cdrr_pin.allocation.exact import exact_solve
 from cdrr_pin.errors import InvalidArgument, ShapeError, UnsupportedRedundancy
-
-_SHAPE_3X4 = (3, 4)
 
 
 def null_and_particular(A: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray] | None:
@@ -165,26 +165,22 @@ class LambdaIntervalAllocator(Allocator):
 
     name = "interval"
 
-    _compiled = False  # solve_into may use the compiled kernel (see _on_configure)
-
     def _on_configure(self, m: int) -> None:
-        # solve_into's kernel path: four cables, a box that does not depend on the previous
-        # answer (no rate limit) and a fixed reference
-        self._compiled = m == 4 and self.max_rate is None and self._reference_mode != "previous"
+        # solve_into's kernel path: four cables and a fixed reference (and, checked at each
+        # call, no rate limit: the box must not depend on the previous answer)
+        self._compiled = m == 4 and self._reference_mode != "previous"
         self._row = np.empty((1, 7))  # solve's scratch record row
 
     def solve_into(self, A: FloatArray, tau: FloatArray, rec: FloatArray, k: int) -> None:
         """:meth:`solve` into row k of ``rec`` (see :meth:`Allocator.solve_into`).
 
-        3×4 problems without a rate limit or a ``"previous"`` reference go straight to the
-        compiled kernel, without :meth:`solve`'s checks and result object; anything it does
-        not handle (rank-deficient A, empty interval, non-finite τ, other sizes) through
+        3×4 float64 problems without a rate limit or a ``"previous"`` reference go straight
+        to the compiled kernel, without :meth:`solve`'s result object; anything it does not
+        handle (rank-deficient A, empty interval, non-finite input, other sizes) through
         :meth:`solve`.
         """
-        if (
-            self._compiled
-            and A.shape == _SHAPE_3X4
-            and _interval_into(A, tau, self._lo, self._hi, self._h, self._c, self._weighted, rec, k)
+        if self._compiled_ok(A, tau, rec, k) and _interval_into(
+            A, tau, self._lo, self._hi, self._h, self._c, self._weighted, rec, k
         ):
             self._into = (rec, k)
             return
@@ -212,8 +208,8 @@ class LambdaIntervalAllocator(Allocator):
                     math.hypot(*tau.tolist()),
                     "interval",
                 )
-            width = float(row[0, 6])
-            return self._exact(A, tau, t0, None if width == -math.inf else width)
+            width = float(row[0, 6])  # NaN: rank-deficient A (no interval to speak of)
+            return self._exact(A, tau, t0, None if math.isnan(width) else width)
         if self.max_rate is not None and self._previous is not None:
             lo_b, hi_b = self._box()
             lo, hi = lo_b.tolist(), hi_b.tolist()

@@ -56,8 +56,6 @@ from cdrr_pin.allocation.interval import (
 )
 from cdrr_pin.errors import InvalidArgument
 
-_SHAPE_3X4 = (3, 4)
-
 DEFAULT_SETTINGS: dict[str, Any] = {
     "eps_abs": 1e-6,
     "eps_rel": 1e-6,
@@ -97,8 +95,6 @@ class OsqpAllocator(Allocator):
     """
 
     name = "osqp"
-
-    _compiled = False  # solve_into may use the compiled certificate (see _on_configure)
 
     def __init__(
         self,
@@ -184,8 +180,9 @@ class OsqpAllocator(Allocator):
     def _on_configure(self, m: int) -> None:
         self._solver = None
         # solve_into's compiled certificate: 3×4 problems whose box and reference do not
-        # depend on the previous answer (no rate limit, no "previous" reference)
-        self._compiled = m == 4 and self.max_rate is None and self._reference_mode != "previous"
+        # depend on the previous answer (no "previous" reference; the rate limit is checked
+        # at each call)
+        self._compiled = m == 4 and self._reference_mode != "previous"
         self._row = np.empty((1, 7))  # the 3×4 certificate's scratch record row
 
     def solve_into(self, A: FloatArray, tau: FloatArray, rec: FloatArray, k: int) -> None:
@@ -195,13 +192,13 @@ class OsqpAllocator(Allocator):
         reference) the certificate and the margin are computed by a compiled kernel, and a
         failed certificate goes on to the same fallback as :meth:`solve`.
         """
-        if not (self._compiled and A.shape == _SHAPE_3X4 and self._solver is not None):
+        if not (self._solver is not None and self._compiled_ok(A, tau, rec, k)):
             super().solve_into(A, tau, rec, k)
             return
-        t = tau.tolist()
-        tau_norm = math.hypot(*t)
-        if not math.isfinite(tau_norm):  # let solve raise its NonFiniteError
-            super().solve_into(A, tau, rec, k)
+        tau_norm = math.hypot(*tau.tolist())
+        flat = A.ravel()
+        if not (math.isfinite(tau_norm) and math.isfinite(flat.dot(flat))):
+            super().solve_into(A, tau, rec, k)  # solve raises its NonFiniteError
             return
         t0 = time.perf_counter()
         status_ok, iters, sol, y, lo, hi, c = self._run(A, tau)
@@ -213,6 +210,7 @@ class OsqpAllocator(Allocator):
         alloc = self._answer(A, tau, t0, status_ok, iters, sol, y, lo, hi, c)
         self._previous = alloc.tensions
         self._into = None
+        self._raise_if_strict(alloc, tau)
         write_record(rec, k, alloc)
 
     def _run(

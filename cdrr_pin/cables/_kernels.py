@@ -21,7 +21,8 @@ def structure_into(
     """A = (Jᵀ W̃) ∘ (S / L) written into ``out`` (nv, m); returns the shortest length [m].
 
     W̃ = Q h with h the stacked 4×4 placements (row-major), L_i = ‖W̃[:3, i]‖: the same
-    quantities, in the same order of sums, as ``CableGeometry._wrenches`` and ``_structure``.
+    quantities as ``CableGeometry._wrenches`` and ``_structure`` (numpy, BLAS), equal to
+    rounding.
     When the shortest length is below ``MIN_LENGTH`` the caller raises (``out`` then holds
     meaningless values).
 

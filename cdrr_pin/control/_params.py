@@ -80,6 +80,20 @@ def common_size(**arrays: FloatArray) -> int | None:
     return size
 
 
+def check_joint_count(n: int, owner: str, **arrays: FloatArray) -> None:
+    """Per-joint parameters fit n joints: each has one entry (all joints) or n.
+
+    Raises:
+        ControlError: A parameter has another length (the message names it and n).
+    """
+    for name, arr in arrays.items():
+        if arr.size not in (1, n):
+            raise ControlError(
+                f"{owner}: {name} has {arr.size} entries but the state has {n} joints; give "
+                f"one value or {n}"
+            )
+
+
 def to_json(arr: FloatArray) -> float | list[float]:
     """A float (0-d) or a list of floats, for :meth:`Controller.params`."""
     out: float | list[float] = arr.tolist()

@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cdrr_pin.control import defaults
 from cdrr_pin.control._kernels import compensated_feedback as _compensated_feedback
-from cdrr_pin.control._params import common_size, positive_array, to_json
+from cdrr_pin.control._params import check_joint_count, common_size, positive_array, to_json
 from cdrr_pin.errors import ControlError
 
 FloatArray = NDArray[np.float64]
@@ -97,6 +97,7 @@ class IndependentJointCompensation:
             )
         self._d1, self._d2, self._d3 = (float(x) for x in d)
         self._phi1 = np.atleast_1d(self.phi)  # for the compiled control law
+        self._n = -1  # the number of joints the sizes were checked for
         self._neg_inv_psi = -1.0 / self.psi
         # After this elapsed time every β_i sits on its floor: skip the exponential.
         self._t_floor = float(np.max(self.psi * np.log(self.beta0 / self.beta_min)))
@@ -187,7 +188,23 @@ class IndependentJointCompensation:
 
         The same as ``-kp * e - kd * e_dot + delta_mu(t, e, e_dot, v, a_d)`` (to rounding),
         advancing the boundary layer likewise. ``kp``, ``kd``: 1-D arrays, length 1 or n.
+
+        Raises:
+            ControlError: A per-joint parameter has neither one entry nor n (checked when n
+                changes), or ``t`` is before the layer's start.
         """
+        if q.size != self._n:
+            check_joint_count(
+                q.size,
+                type(self).__name__,
+                kp=kp,
+                kd=kd,
+                phi=self.phi,
+                psi=self.psi,
+                beta0=self.beta0,
+                beta_min=self.beta_min,
+            )
+            self._n = q.size
         return _compensated_feedback(
             kp,
             kd,

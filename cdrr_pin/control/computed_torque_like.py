@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cdrr_pin.control._kernels import pd_feedback as _pd_feedback
-from cdrr_pin.control._params import common_size, positive_array, to_json
+from cdrr_pin.control._params import check_joint_count, common_size, positive_array, to_json
 from cdrr_pin.control.base import Controller
 from cdrr_pin.control.compensation import IndependentJointCompensation
 from cdrr_pin.errors import ControlError
@@ -60,6 +60,7 @@ class ComputedTorqueLike(Controller):
         self.compensation = compensation
         self._kp1 = np.atleast_1d(self.kp)  # the kernels take 1-D per-joint arrays
         self._kd1 = np.atleast_1d(self.kd)
+        self._n = -1  # the number of joints the sizes were checked for
 
     @property
     def name(self) -> str:  # type: ignore[override]
@@ -82,7 +83,17 @@ class ComputedTorqueLike(Controller):
         v_d: FloatArray,
         a_d: FloatArray,
     ) -> FloatArray:
-        """u = −K_D ė − K_P e + Δμ, Eq. 42 [N·m] (inputs not validated)."""
+        """u = −K_D ė − K_P e + Δμ, Eq. 42 [N·m].
+
+        Inputs are not validated, except that the per-joint parameters must fit q's size
+        (checked when the size changes).
+
+        Raises:
+            ControlError: A per-joint parameter has neither one entry nor one per joint.
+        """
+        if q.size != self._n:
+            check_joint_count(q.size, type(self).__name__, kp=self._kp1, kd=self._kd1)
+            self._n = q.size
         comp = self.compensation
         if comp is None:
             return _pd_feedback(np.zeros(q.size), self._kp1, self._kd1, q, q_d, v, v_d)

@@ -35,6 +35,7 @@ from cdrr_pin.sim import (
     Simulation,
     periodic_disturbance,
 )
+from cdrr_pin.sim.loop import warm_up
 from cdrr_pin.sim.result import STATUS_NAMES
 
 
@@ -99,7 +100,8 @@ def build_allocator(s: Scenario, robot: CableRobot, name: str | None = None) -> 
 
 def preflight(s: Scenario, case: CaseSpec, allocator: str | None = None) -> None:
     """Build everything a case needs except the plan, so that a bad file fails here, in the
-    calling process, with its message (not in a worker after seconds of planning).
+    calling process, with its message (not in a worker after seconds of planning), and
+    compile the simulation's kernels for it (:func:`cdrr_pin.sim.loop.warm_up`).
 
     Raises:
         CdrrError: Whatever building the robot, the initial state, the schedules, the
@@ -107,13 +109,15 @@ def preflight(s: Scenario, case: CaseSpec, allocator: str | None = None) -> None
     """
     case = s.resolved(case)
     robot = build_robot(s)
-    initial_configuration(s, robot)
+    q0 = initial_configuration(s, robot)
     build_plant(s, robot, case.uncertainty)
     if case.disturbance:
         d = s.disturbance
         build_disturbance(s).values(np.array([d.start]), robot.ncables)
-    build_controller(s, case.controller, robot)
-    build_allocator(s, robot, allocator or case.allocator)
+    controller = build_controller(s, case.controller, robot)
+    alloc = build_allocator(s, robot, allocator or case.allocator)
+    # compiled here once, the kernels are loaded from numba's cache by the workers
+    warm_up(controller, alloc, robot, q0)
 
 
 @dataclass(frozen=True)

@@ -277,6 +277,8 @@ class Simulation:
                 f"duration must be within the reference's (0, {total * self.dt:g}] s, "
                 f"got {duration}"
             )
+        # compile (or load from the cache) every kernel of the step before the clock starts
+        warm_up(self.controller, self.allocator, self.robot, self.q0, self.v0)
         self.controller.reset()
         self.allocator.reset()
         dt = self.dt
@@ -392,21 +394,21 @@ class Simulation:
             progress(1.0)
 
         kept = k + 1  # samples 0..k: the diverged state itself is not recorded
-        result = self._result(
+        result = self._result(  # rec[k] = [F (m), status, residual, margin]
             kept,
             t_grid,
-            q_rec[:kept],
-            v_rec[:kept],
-            np.array(tau_rec[:kept]),
-            app_rec[:kept],
-            rec[:kept, :m],
-            omega_all,
-            rec[:kept, m].astype(np.int8),
-            rec[:kept, m + 1],
-            rec[:kept, m + 2],
-            plant_idx,
-            wall,
-            steps,
+            q=q_rec[:kept],
+            v=v_rec[:kept],
+            tau_cmd=np.array(tau_rec[:kept]),
+            tau_app=app_rec[:kept],
+            f=rec[:kept, :m],
+            omega=omega_all,
+            status=rec[:kept, m].astype(np.int8),
+            residual=rec[:kept, m + 1],
+            margin=rec[:kept, m + 2],
+            plant_idx=plant_idx,
+            wall=wall,
+            steps=steps,
         )
         if diverged is not None:
             step, why = diverged
@@ -485,7 +487,8 @@ class Simulation:
 
 
 EULER_TOL = 1e-14
-"""Relative change of v⁺ at which the symplectic Euler iteration stops."""
+"""Relative change of the iterate u (see :func:`symplectic_euler_step`) that ends the
+iteration."""
 EULER_MAX_ITER = 50
 
 
@@ -499,7 +502,7 @@ def symplectic_euler_step(
     −∂H/∂q = ∂L/∂q = C(q, u)ᵀu − G(q) (Pinocchio's C satisfies Ṁ = C + Cᵀ):
 
     .. math::
-        M(q)\,u = M(q)\,v + h\,(	au + C(q, u)^T u - G(q)), \qquad
+        M(q)\,u = M(q)\,v + h\,(\tau + C(q, u)^T u - G(q)), \qquad
         q^+ = q + h\,u, \qquad v^+ = M(q^+)^{-1} M(q)\,u
 
     u is found by fixed-point iteration from the explicit step v + h q̈(q, v) (a contraction
@@ -532,6 +535,44 @@ def symplectic_euler_step(
 def _symmetric(upper: FloatArray) -> FloatArray:
     """The symmetric matrix whose upper triangle is that of ``upper`` (CRBA fills it)."""
     return np.triu(upper) + np.triu(upper, 1).T
+
+
+def warm_up(
+    controller: Controller,
+    allocator: Allocator,
+    robot: CableRobot,
+    q0: FloatArray,
+    v0: FloatArray | None = None,
+) -> None:
+    """Run every compiled kernel of a simulation step once, on throw-away arrays.
+
+    numba compiles a kernel on its first call in a process (about 5 s for all of them with a
+    cold cache, tens of ms to load them from the cache): this takes that cost out of a timed
+    run, and, called in a parent process before a pool is started, lets the workers load
+    the kernels from the cache instead of compiling them each. The controller and the
+    allocator are reset afterwards.
+    """
+    n, m = robot.nv, robot.ncables
+    v0 = np.zeros(n) if v0 is None else v0
+    a_mat = np.empty((n, m))
+    robot.cable_geometry.structure_into(robot.model, robot.model.createData(), q0, a_mat)
+    zeros = np.zeros(n)
+    # the reference as a planner gives it (read-only rows): numba compiles per array type
+    ref = np.array([q0, zeros, zeros])
+    ref.setflags(write=False)
+    try:
+        tau = controller.torque(0.0, q0, v0, ref[0], ref[1], ref[2])
+        rec = np.zeros((1, m + 3))
+        _solve_into(allocator)(a_mat, np.asarray(tau, dtype=np.float64), rec, 0)
+    finally:
+        controller.reset()
+        allocator.reset()
+    states = np.zeros((1, n))
+    _applied_into(a_mat, rec, 0, np.zeros((1, m)), True, states)
+    b = np.zeros((6, n))
+    coef = np.zeros((2, 6))
+    _stage_into(coef, b, 2, zeros, np.empty(n), np.empty(n))
+    _finish_into(coef, b, zeros, states, np.zeros((1, n)), 0)
 
 
 def _solve_into(allocator: Any) -> Callable[[FloatArray, FloatArray, FloatArray, int], None]:

@@ -119,6 +119,26 @@ class SweepOutcome:
         return self.skipped + len(self.executed) == self.total
 
 
+def _warm_up(sweep: Sweep) -> None:
+    """Compile the simulation's kernels in this process for the sweep's controllers, so that
+    local workers load them from numba's cache instead of each compiling them."""
+    from cdrr_pin.scenario.runner import (
+        build_allocator,
+        build_controller,
+        build_robot,
+        initial_configuration,
+    )
+    from cdrr_pin.sim.loop import warm_up
+
+    s = sweep.base
+    robot = build_robot(s)
+    q0 = initial_configuration(s, robot)
+    for label in sweep.controllers:
+        warm_up(
+            build_controller(s, label, robot), build_allocator(s, robot, sweep.allocator), robot, q0
+        )
+
+
 def pending_tasks(sweep: Sweep, done: set[str]) -> list[SweepTask]:
     """The runs without a record, sample by sample (every controller of sample i together)."""
     out = []
@@ -186,6 +206,7 @@ def run_sweep(
             )
         outcome.wall = time.perf_counter() - started
         return outcome
+    _warm_up(sweep)
     ex = LocalExecutor(min(len(todo), os.cpu_count() or 1)) if executor is None else executor
     if bar is not None:
         bar.start(ex.describe())
