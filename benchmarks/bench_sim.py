@@ -18,7 +18,10 @@ references), replayed over every step in the run's order, so that warm starts, i
 and the rare expensive steps (infeasible allocations) count as in the run.
 Compare ratios within one run: other processes on a shared machine move absolute numbers.
 
-Run: ``python benchmarks/bench_sim.py`` (full table, 10 s, 3 repeats), ``--quick`` for a smoke
+The repeats go round robin over the combinations (repeat r of all before repeat r + 1 of any),
+so that a slow spell of a shared machine lands on every row rather than on one.
+
+Run: ``python benchmarks/bench_sim.py`` (full table, 10 s, 5 repeats), ``--quick`` for a smoke
 run (1 repeat).
 """
 
@@ -26,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 import time
 from collections.abc import Callable
 
@@ -115,7 +119,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=10.0, help="simulated time [s]")
     parser.add_argument("--quick", action="store_true", help="1 repeat per combination")
-    parser.add_argument("--repeats", type=int, default=3, help="runs per combination (median)")
+    parser.add_argument("--repeats", type=int, default=5, help="runs per combination (median)")
     args = parser.parse_args(argv)
     repeats = 1 if args.quick else max(1, args.repeats)
 
@@ -129,36 +133,43 @@ def main(argv: list[str] | None = None) -> None:
         f"RK4, held cable geometry, masses x1.1 in [2, 3) s, Omega = 6 cos(t/2) N in [8, 9) s; "
         f"planned in {time.perf_counter() - start:.2f} s; median of {repeats} run(s)"
     )
+    combos = [(c, a) for c in CONTROLLERS for a in ALLOCATORS]
+    sims = {
+        (c, a): Simulation(
+            make_controller(c, robot),
+            make_allocator(a, f_min, f_max),
+            traj,
+            MassScaleSchedule(robot, [(2.0, 3.0, 1.1)]),
+            cosine_disturbance(6.0, 0.5, 8.0, 9.0),
+        )
+        for c, a in combos
+    }
+    # Round robin: repeat r of every combination before repeat r + 1 of any, so that a slow
+    # spell of the shared machine spreads over all rows instead of spoiling one.
+    walls: dict[tuple[str, str], list[float]] = {k: [] for k in combos}
+    last: dict[tuple[str, str], SimResult] = {}
+    for r in range(repeats):
+        for k in combos:
+            t0 = time.perf_counter()
+            last[k] = sims[k].run(args.duration)
+            walls[k].append(time.perf_counter() - t0)
+        print(f"  round {r + 1}/{repeats} done", file=sys.stderr, flush=True)
     print(HEADER)
     print("-" * len(HEADER))
-    for controller in CONTROLLERS:
-        for allocator in ALLOCATORS:
-            sim = Simulation(
-                make_controller(controller, robot),
-                make_allocator(allocator, f_min, f_max),
-                traj,
-                MassScaleSchedule(robot, [(2.0, 3.0, 1.1)]),
-                cosine_disturbance(6.0, 0.5, 8.0, 9.0),
-            )
-            walls = []
-            res = None
-            for _ in range(repeats):
-                t0 = time.perf_counter()
-                res = sim.run(args.duration)
-                walls.append(time.perf_counter() - t0)
-            assert res is not None
-            per_step = [1e6 * w / steps for w in walls]
-            med = statistics.median(per_step)
-            parts = breakdown(sim, res, steps, repeats)
-            book = med - sum(parts.values())
-            spread = f"{min(per_step):.1f}-{max(per_step):.1f}"
-            print(
-                f"{controller:34s} {allocator:9s} {med:8.1f} {spread:>13s} "
-                f"{args.duration / statistics.median(walls):6.2f} | {parts['dynamics']:8.1f} "
-                f"{parts['geometry']:8.1f} {parts['alloc']:8.1f} {parts['control']:8.1f} "
-                f"{book:8.1f}",
-                flush=True,
-            )
+    for controller, allocator in combos:
+        k = (controller, allocator)
+        per_step = [1e6 * w / steps for w in walls[k]]
+        med = statistics.median(per_step)
+        parts = breakdown(sims[k], last[k], steps, repeats)
+        book = med - sum(parts.values())
+        spread = f"{min(per_step):.1f}-{max(per_step):.1f}"
+        print(
+            f"{controller:34s} {allocator:9s} {med:8.1f} {spread:>13s} "
+            f"{args.duration / statistics.median(walls[k]):6.2f} | {parts['dynamics']:8.1f} "
+            f"{parts['geometry']:8.1f} {parts['alloc']:8.1f} {parts['control']:8.1f} "
+            f"{book:8.1f}",
+            flush=True,
+        )
     print("times in us per step; RTF = simulated time / wall time (> 1: faster than real time)")
 
 
