@@ -248,7 +248,11 @@ class Allocator(abc.ABC):
 
     @property
     def previous(self) -> FloatArray | None:
-        """Tensions of the last call [N], or None after construction or :meth:`reset`."""
+        """Tensions of the last call [N], or None after construction or :meth:`reset`.
+
+        After a compiled :meth:`solve_into` this is a copy of the record row it wrote, read
+        when asked: a caller that overwrites that row changes it.
+        """
         if self._into is not None:
             rec, k = self._into
             return np.array(rec[k, : self._m])
