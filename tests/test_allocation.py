@@ -266,6 +266,18 @@ def test_batch_matches_single_solves():
     bad = infeasible(20, seed=16)
     b2 = solve_batch(np.stack([p.A for p in bad]), np.stack([p.tau for p in bad]), 1.0, 150.0)
     assert not b2.feasible.any() and np.isfinite(b2.tensions).all()
+    # the null vectors against the SVD's, and a rank-deficient A in the stack
+    for k in (0, 57, 199):
+        xi_svd = np.linalg.svd(A[k])[2][-1]
+        np.testing.assert_allclose(
+            batch.null_vectors[k], xi_svd * np.sign(xi_svd.sum()), atol=1e-12
+        )
+    singular = A[:3].copy()
+    singular[1, 2] = 2.0 * singular[1, 1]  # row 2 a multiple of row 1
+    b4 = solve_batch(singular, tau[:3], 1.0, 150.0)
+    assert b4.feasible.tolist() == [True, False, True] and b4.margin[1] == -np.inf
+    assert np.isfinite(b4.tensions).all()
+    np.testing.assert_allclose(b4.tensions[[0, 2]], batch.tensions[[0, 2]], rtol=0, atol=1e-9)
     # a general n×(n+1) size goes through the determinant path
     rng = np.random.default_rng(17)
     A2 = rng.standard_normal((50, 2, 3))

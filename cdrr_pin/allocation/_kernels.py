@@ -74,6 +74,14 @@ def _null_vector(A: np.ndarray, xi: np.ndarray) -> bool:
 
 
 @kernel
+def null_vectors_3x4(A: np.ndarray, xi: np.ndarray, full: np.ndarray) -> None:
+    """Unit null vectors of a stack of 3×4 matrices (k, 3, 4) into ``xi`` (k, 4), and whether
+    each has full rank into ``full`` (k,); rank-deficient rows of ``xi`` are left as they are."""
+    for i in range(A.shape[0]):
+        full[i] = _null_vector(A[i], xi[i])
+
+
+@kernel
 def interval(fp: np.ndarray, xi: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[float, float]:
     """[λ_lo, λ_hi] with lo ≤ F_p + ξ λ ≤ hi (Eqs. 14-15); empty when λ_lo > λ_hi."""
     lam_lo = -math.inf

@@ -34,6 +34,7 @@ from cdrr_pin.allocation._kernels import POINT_TOL, RANK_TOL
 from cdrr_pin.allocation._kernels import interval as _lambda_interval
 from cdrr_pin.allocation._kernels import interval_into as _interval_into
 from cdrr_pin.allocation._kernels import null_and_particular as _null_and_particular
+from cdrr_pin.allocation._kernels import null_vectors_3x4 as _null_vectors_3x4
 from cdrr_pin.allocation.base import (
     _SHAPE_3X4,
     Allocation,
@@ -259,7 +260,8 @@ class BatchAllocation:
         feasible: (k,) True where the interval of λ is not empty and A is full rank.
         margin: Width of the feasible interval of λ (k,) [N], negative when infeasible.
         lam: The chosen λ (k,) [N].
-        null_vectors: Unit null vectors ξ (k, m), Σξ ≥ 0.
+        null_vectors: Unit null vectors ξ (k, m), Σξ ≥ 0 (for a rank-deficient 3×4 A, zeros;
+            for other sizes, the unnormalised signed minors).
         residual: ‖A F − τ‖ (k,) [N·m].
     """
 
@@ -306,31 +308,20 @@ def solve_batch(
         ) from None
     if (hi < lo).any():
         raise InvalidArgument("f_max must be >= f_min for every cable [N]")
-    if n == 3:
-        a0, a1, a2, a3 = (A[:, 0, j] for j in range(4))
-        b0, b1, b2, b3 = (A[:, 1, j] for j in range(4))
-        e0, e1, e2, e3 = (A[:, 2, j] for j in range(4))
-        m01 = b0 * e1 - b1 * e0
-        m02 = b0 * e2 - b2 * e0
-        m03 = b0 * e3 - b3 * e0
-        m12 = b1 * e2 - b2 * e1
-        m13 = b1 * e3 - b3 * e1
-        m23 = b2 * e3 - b3 * e2
-        x = np.empty((k, 4))
-        x[:, 0] = a1 * m23 - a2 * m13 + a3 * m12
-        x[:, 1] = -(a0 * m23 - a2 * m03 + a3 * m02)
-        x[:, 2] = a0 * m13 - a1 * m03 + a3 * m01
-        x[:, 3] = -(a0 * m12 - a1 * m02 + a2 * m01)
+    if n == 3:  # the compiled signed minors of the single solves (zeros where rank-deficient)
+        xi = np.zeros((k, 4))
+        full = np.empty(k, dtype=np.bool_)
+        _null_vectors_3x4(np.ascontiguousarray(A), xi, full)
     else:
         idx = np.array([[c for c in range(m) if c != j] for j in range(m)])
         minors = np.moveaxis(A[:, :, idx], 2, 1)  # (k, m, n, n)
         sign = np.where(np.arange(m) % 2 == 0, 1.0, -1.0)
         x = np.linalg.det(minors) * sign
-    nrm = np.sqrt(np.einsum("ij,ij->i", x, x))
-    fro = np.sqrt(np.einsum("ijk,ijk->i", A, A))
-    full = nrm > RANK_TOL * fro**n
-    s = np.where(x.sum(axis=1) >= 0, 1.0, -1.0) / np.where(full, nrm, 1.0)
-    xi = x * s[:, None]
+        nrm = np.sqrt(np.einsum("ij,ij->i", x, x))
+        fro = np.sqrt(np.einsum("ijk,ijk->i", A, A))
+        full = nrm > RANK_TOL * fro**n
+        s = np.where(x.sum(axis=1) >= 0, 1.0, -1.0) / np.where(full, nrm, 1.0)
+        xi = x * s[:, None]
     # F_p: minimum-norm solution = the solution orthogonal to ξ
     K = np.empty((k, m, m))
     K[:, :n, :] = A
