@@ -224,8 +224,6 @@ class Allocator(abc.ABC):
         self._h_list: list[float] = []
         self._weighted = False
         self._previous: FloatArray | None = None
-        # the last answer of a compiled solve_into: (record, row), read by ``previous``
-        self._into: tuple[FloatArray, int] | None = None
 
     # --- construction helpers ----------------------------------------------------------------
 
@@ -244,18 +242,13 @@ class Allocator(abc.ABC):
     def reset(self) -> None:
         """Forget the previous tensions (rate limit, ``"previous"`` reference, warm start)."""
         self._previous = None
-        self._into = None
 
     @property
     def previous(self) -> FloatArray | None:
         """Tensions of the last call [N], or None after construction or :meth:`reset`.
 
-        After a compiled :meth:`solve_into` this is a copy of the record row it wrote, read
-        when asked: a caller that overwrites that row changes it.
+        After a compiled :meth:`solve_into` this is a view of the record row it wrote.
         """
-        if self._into is not None:
-            rec, k = self._into
-            return np.array(rec[k, : self._m])
         return self._previous
 
     def _configure(self, m: int) -> None:
@@ -357,7 +350,6 @@ class Allocator(abc.ABC):
             self._configure(A.shape[1])
         alloc = self._solve(A, tau, t0)
         self._previous = alloc.tensions
-        self._into = None
         self._raise_if_strict(alloc, tau)
         return alloc
 

@@ -183,7 +183,7 @@ class LambdaIntervalAllocator(Allocator):
         if self._compiled_ok(A, tau, rec, k) and _interval_into(
             A, tau, self._lo, self._hi, self._h, self._c, self._weighted, rec, k
         ):
-            self._into = (rec, k)
+            self._previous = rec[k, :4]
             return
         super().solve_into(A, tau, rec, k)
 

@@ -205,11 +205,10 @@ class OsqpAllocator(Allocator):
         if status_ok and _certify_into(
             A, tau, self._h, c, lo, hi, y, CERTIFY_TOL * (1.0 + tau_norm), rec, k
         ):
-            self._into = (rec, k)
+            self._previous = rec[k, :4]
             return
         alloc = self._answer(A, tau, t0, status_ok, iters, sol, y, lo, hi, c)
         self._previous = alloc.tensions
-        self._into = None
         self._raise_if_strict(alloc, tau)
         write_record(rec, k, alloc)
 
