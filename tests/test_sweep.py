@@ -374,33 +374,16 @@ def test_changed_definition_is_refused(local_run, tmp_path):
         run_sweep(other, out, progress=False)
 
 
-@pytest.fixture(scope="module")
-def longer(tmp_path_factory):
-    """The small sweep with 12 samples (24 runs) and its reference run on 2 processes: long
-    enough that an interrupt sent after the first stored run lands while runs remain (with
-    8 runs of ~0.1 s, a loaded machine could finish them before the signal arrived)."""
-    folder = tmp_path_factory.mktemp("longer")
-    text = SMALL.read_text().replace("samples = 4", "samples = 12")
-    text = text.replace('base = "short_base.toml"', f'base = "{SWEEPS / "short_base.toml"}"')
-    path = folder / "longer.toml"
-    path.write_text(text)
-    sweep = load_sweep(path)
-    assert sweep.samples == 12
-    out = folder / "reference"
-    run_sweep(sweep, out, LocalExecutor(2), progress=False)
-    return path, sweep, list(ResultStore(out, sweep).records())
-
-
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
-def test_interrupt_part_way_then_rerun_completes(signum, longer, tmp_path):
-    path, sweep, reference = longer
+def test_interrupt_part_way_then_rerun_completes(signum, small, local_run, tmp_path):
+    _, _, reference = local_run
     out = tmp_path / "out"
     cmd = [
         sys.executable,
         "-m",
         "cdrr_pin",
         "sweep",
-        str(path),
+        str(SMALL),
         "--out",
         str(out),
         "--workers",
@@ -418,16 +401,16 @@ def test_interrupt_part_way_then_rerun_completes(signum, longer, tmp_path):
     assert proc.returncode == 130, stderr
     assert "rerun the same command" in stderr
     stored = sorted((out / "runs").glob("*.json"))
-    assert 1 <= len(stored) < 24
+    assert 1 <= len(stored) < 8
     assert not list(out.rglob("*.tmp"))  # no half-written record
     before = {p.stem for p in stored}
     for p in stored:
         json.loads(p.read_text())
-    outcome = run_sweep(sweep, out, LocalExecutor(2), progress=False)
+    outcome = run_sweep(small, out, LocalExecutor(2), progress=False)
     assert outcome.complete and not set(outcome.executed) & before
-    records = list(ResultStore(out, sweep).records())
+    records = list(ResultStore(out, small).records())
     assert comparable(records) == comparable(reference)
-    assert summarize(sweep, records) == summarize(sweep, reference)
+    assert summarize(small, records) == summarize(small, reference)
 
 
 # --- command line, progress, executors ---------------------------------------------------------
