@@ -390,8 +390,16 @@ def test_interrupt_part_way_then_rerun_completes(signum, small, local_run, tmp_p
         "1",
         "--no-figures",
     ]
+    # A shell that starts pytest in the background (`cmd &` without job control) makes it
+    # ignore SIGINT, and children inherit that: Python then installs no KeyboardInterrupt
+    # handler. Give the sweep the default disposition, as an interactive Ctrl-C would find.
     proc = subprocess.Popen(
-        cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        cmd,
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 60.0
     while not list((out / "runs").glob("*.json")) and time.monotonic() < deadline:
