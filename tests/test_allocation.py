@@ -31,6 +31,7 @@ from cdrr_pin.allocation import (
     make_allocator,
     solve_batch,
 )
+from cdrr_pin.allocation.exact import exact_solve
 from cdrr_pin.cables import Cable, CableSet
 from cdrr_pin.errors import (
     InfeasibleTorque,
@@ -472,6 +473,7 @@ def test_solve_into_writes_what_solve_returns(name, smooth_sequence):
     seq = list(zip(As[:60], taus[:60], strict=True))
     rec = np.full((len(seq) + 2, 7), np.nan)
     for lo, hi in ((1.0, 150.0), (1.0, 12.0)):  # (1, 12): some torques are infeasible
+        lo4, hi4 = np.full(4, lo), np.full(4, hi)
         into = make_allocator(name, lo, hi)
         ref = make_allocator(name, lo, hi)
         for k, (A, tau) in enumerate(seq):
@@ -484,6 +486,9 @@ def test_solve_into_writes_what_solve_returns(name, smooth_sequence):
             previous = into.previous
             assert previous is not None
             np.testing.assert_array_equal(previous, rec[k + 1, :4])
+            if name in ("interval", "osqp"):  # the exact optimum (dual Newton / BVLS, no kernel)
+                exact, _, _, _ = exact_solve(A, tau, np.ones(4), np.zeros(4), lo4, hi4)
+                np.testing.assert_allclose(rec[k + 1, :4], exact, rtol=0, atol=1e-6)
         assert np.isnan(rec[0]).all() and np.isnan(rec[-1]).all()  # no other row touched
     with pytest.raises(NonFiniteError, match="tau"):
         into.solve_into(seq[0][0], np.array([0.0, np.nan, 1.0]), rec, 0)
