@@ -1,12 +1,15 @@
-"""The fixed-step simulation loop, its schedules and its results."""
+"""The fixed-step simulation loop, its integrators, its time-step check, schedules and results.
 
-from cdrr_pin.sim.loop import (
-    DEFAULT_DT,
-    Simulation,
-    StabilityCheck,
-    check_time_step,
-    hand_positions,
-)
+- :mod:`~cdrr_pin.sim.loop`: :class:`Simulation`, which composes the pieces below;
+- :mod:`~cdrr_pin.sim.integrators`: RK4 and symplectic Euler steps of one signature;
+- :mod:`~cdrr_pin.sim.stability`: the time-step check (:func:`check_time_step`);
+- :mod:`~cdrr_pin.sim.trajectory`: the :class:`Trajectory` protocol the loop reads;
+- :mod:`~cdrr_pin.sim.schedules`: plant and disturbance schedules;
+- :mod:`~cdrr_pin.sim.result`: :class:`SimResult`.
+"""
+
+from cdrr_pin.sim.integrators import INTEGRATOR_NAMES, INTEGRATORS, symplectic_euler_step
+from cdrr_pin.sim.loop import DEFAULT_DT, Simulation, hand_positions
 from cdrr_pin.sim.result import STATUS_CODES, STATUS_NAMES, SimResult, trapezoid
 from cdrr_pin.sim.schedules import (
     ConstantPlant,
@@ -19,9 +22,13 @@ from cdrr_pin.sim.schedules import (
     cosine_disturbance,
     periodic_disturbance,
 )
+from cdrr_pin.sim.stability import StabilityCheck, check_time_step
+from cdrr_pin.sim.trajectory import Trajectory
 
 __all__ = [
     "DEFAULT_DT",
+    "INTEGRATORS",
+    "INTEGRATOR_NAMES",
     "STATUS_CODES",
     "STATUS_NAMES",
     "ConstantPlant",
@@ -32,11 +39,13 @@ __all__ = [
     "SimResult",
     "Simulation",
     "StabilityCheck",
+    "Trajectory",
     "Window",
     "WindowedDisturbance",
     "check_time_step",
     "cosine_disturbance",
     "hand_positions",
     "periodic_disturbance",
+    "symplectic_euler_step",
     "trapezoid",
 ]

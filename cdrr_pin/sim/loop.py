@@ -1,4 +1,4 @@
-"""The fixed-step simulation loop (DESIGN §3).
+"""The fixed-step simulation loop: it composes the controller, the allocator and the plant.
 
 At each sample t_k = k·dt:
 
@@ -7,12 +7,13 @@ At each sample t_k = k·dt:
 3. the plant receives τ = A(q_k)(F + Ω(t_k)) (Eq. 6), held over [t_k, t_k+1) as a motor drive
    holds its command; with ``cable_update="stage"`` the tensions are held but the cable
    geometry A(q) is re-evaluated at every integrator stage instead;
-4. the plant's own forward dynamics (ABA, Eq. 31 with M⁻¹) advance the state by RK4 (default)
-   or symplectic (semi-implicit) Euler in momentum form. The plant is the schedule's robot at
+4. the plant's own forward dynamics (ABA, Eq. 31 with M⁻¹) advance the state by one step of an
+   integrator of :mod:`cdrr_pin.sim.integrators`: RK4 (default) or symplectic (semi-implicit)
+   Euler in momentum form. The plant is the schedule's robot at
    t_k, which may differ from the controller's model (the paper's 1.1× mass uncertainty).
 
 The controller and the allocator are the only places a user's choice enters; the loop itself
-only composes them.
+only composes them. The time-step check is :mod:`cdrr_pin.sim.stability`.
 """
 
 from __future__ import annotations
@@ -21,8 +22,7 @@ import math
 import time
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -33,6 +33,8 @@ from cdrr_pin.errors import InvalidArgument, SimulationDiverged, UnstableTimeSte
 from cdrr_pin.sim._kernels import applied_into as _applied_into
 from cdrr_pin.sim._kernels import finish_into as _finish_into
 from cdrr_pin.sim._kernels import stage_into as _stage_into
+from cdrr_pin.sim.integrators import INTEGRATOR_NAMES, INTEGRATORS, StepFailed, TorqueAt
+from cdrr_pin.sim.integrators import symplectic_euler_step as symplectic_euler_step
 from cdrr_pin.sim.result import SimResult
 from cdrr_pin.sim.schedules import (
     ConstantPlant,
@@ -40,6 +42,9 @@ from cdrr_pin.sim.schedules import (
     NoDisturbance,
     PlantSchedule,
 )
+from cdrr_pin.sim.stability import StabilityCheck as StabilityCheck
+from cdrr_pin.sim.stability import check_time_step
+from cdrr_pin.sim.trajectory import Trajectory as Trajectory
 
 if TYPE_CHECKING:
     from cdrr_pin.allocation import Allocator
@@ -49,118 +54,8 @@ if TYPE_CHECKING:
 FloatArray = NDArray[np.float64]
 
 DEFAULT_DT = 1e-4  # [s] stable and accurate for the paper's gains (see README, "Time step")
-INTEGRATORS = ("rk4", "euler")
 CABLE_UPDATES = ("hold", "stage")
 DIVERGENCE_SPEED = 1e6  # [rad/s] a joint rate above this is treated as divergence
-
-
-class Trajectory(Protocol):
-    """What the loop needs of a planned reference (``cdrr_pin.planning.JointTrajectory``)."""
-
-    t: FloatArray
-    q: FloatArray
-    v: FloatArray
-    a: FloatArray
-    hand_des: FloatArray
-
-    def resample(self, dt: float) -> Trajectory: ...
-
-
-@dataclass(frozen=True)
-class StabilityCheck:
-    """Linearised sample-and-hold stability of the closed loop at one time step.
-
-    The controller's torque is linearised by finite differences (stiffness K = −∂τ/∂q,
-    damping D = −∂τ/∂q̇) at the start (and end) of the reference, the plant is the double
-    integrator M q̈ = τ held over the step (exact zero-order-hold discretisation), and the
-    spectral radius of the sampled closed loop decides: ρ < 1 is stable.
-
-    Attributes:
-        dt: The step checked [s].
-        spectral_radius: ρ of the sampled closed loop (worst of the probed times).
-        dt_max: Largest stable step found by bisection [s].
-        fast_eigenvalue: Largest eigenvalue of M⁻¹D [1/s].
-    """
-
-    dt: float
-    spectral_radius: float
-    dt_max: float
-    fast_eigenvalue: float
-
-
-def _linearise(
-    controller: Controller,
-    robot: CableRobot,
-    t: float,
-    q: FloatArray,
-    v: FloatArray,
-    q_d: FloatArray,
-    v_d: FloatArray,
-    a_d: FloatArray,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    n = q.size
-    h = 1e-7
-    stiff = np.zeros((n, n))
-    damp = np.zeros((n, n))
-    for j in range(n):
-        e = np.zeros(n)
-        e[j] = h
-        stiff[:, j] = -(
-            controller.torque(t, q + e, v, q_d, v_d, a_d)
-            - controller.torque(t, q - e, v, q_d, v_d, a_d)
-        ) / (2 * h)
-        damp[:, j] = -(
-            controller.torque(t, q, v + e, q_d, v_d, a_d)
-            - controller.torque(t, q, v - e, q_d, v_d, a_d)
-        ) / (2 * h)
-    return robot.mass_matrix(q), stiff, damp
-
-
-def _spectral_radius(m_inv: FloatArray, stiff: FloatArray, damp: FloatArray, dt: float) -> float:
-    n = m_inv.shape[0]
-    eye = np.eye(n)
-    phi = np.block([[eye, dt * eye], [np.zeros((n, n)), eye]])
-    gamma = np.vstack([0.5 * dt**2 * m_inv, dt * m_inv])
-    closed = phi - gamma @ np.hstack([stiff, damp])
-    return float(np.abs(np.linalg.eigvals(closed)).max())
-
-
-def check_time_step(
-    controller: Controller, robot: CableRobot, trajectory: Trajectory, dt: float
-) -> StabilityCheck:
-    """Linearised stability of the sampled closed loop (see :class:`StabilityCheck`).
-
-    Probes the controller at the first and the last sample of the reference (its gains may
-    change over time, e.g. a shrinking boundary layer) and at the sample where the reference
-    is fastest (‖q̇_d‖ + ‖q̈_d‖: gains that depend on the state, e.g. the compensation's
-    bound δᵀθ), in time order, then resets it.
-    """
-    worst = 0.0
-    dt_max = math.inf
-    fast = 0.0
-    speed = np.linalg.norm(trajectory.v, axis=1) + np.linalg.norm(trajectory.a, axis=1)
-    probes = sorted({0, int(np.argmax(speed)), len(trajectory.t) - 1})
-    try:
-        for k in probes:
-            t = float(trajectory.t[k])
-            q_d, v_d, a_d = trajectory.q[k], trajectory.v[k], trajectory.a[k]
-            mass, stiff, damp = _linearise(
-                controller, robot, t, q_d.copy(), v_d.copy(), q_d, v_d, a_d
-            )
-            m_inv: FloatArray = np.asarray(np.linalg.inv(mass), dtype=np.float64)
-            fast = max(fast, float(np.abs(np.linalg.eigvals(m_inv @ damp)).max()))
-            worst = max(worst, _spectral_radius(m_inv, stiff, damp, dt))
-            lo, hi = 0.0, 1.0
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                if _spectral_radius(m_inv, stiff, damp, mid) < 1.0:
-                    lo = mid
-                else:
-                    hi = mid
-            dt_max = min(dt_max, lo)
-    finally:
-        controller.reset()
-    return StabilityCheck(dt, worst, dt_max, fast)
 
 
 class Simulation:
@@ -206,7 +101,9 @@ class Simulation:
         if not (math.isfinite(dt) and dt > 0):
             raise InvalidArgument(f"dt must be a finite time step > 0 [s], got {dt}")
         if integrator not in INTEGRATORS:
-            raise InvalidArgument(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
+            raise InvalidArgument(
+                f"integrator must be one of {INTEGRATOR_NAMES}, got {integrator!r}"
+            )
         if cable_update not in CABLE_UPDATES:
             raise InvalidArgument(
                 f"cable_update must be one of {CABLE_UPDATES}, got {cable_update!r}"
@@ -311,25 +208,17 @@ class Simulation:
         torque = self.controller.torque
         solve_into = _solve_into(self.allocator)
         structure_into = geo.structure_into
-        aba = pin.aba
-        rk4 = self.integrator == "rk4"
-        stage = self.cable_update == "stage"
-        # RK4: every stage state (q_s, v_s) and the next state are linear combinations of the
-        # rows of b = [q; v; k1; k2; k3; k4] (sim/_kernels.py). The rows of the stages not yet
-        # computed hold the previous step's (finite) values, which the zero coefficients drop
-        # exactly; b starts as [q0; v0; 0; 0; 0; 0].
-        h, h2, h6 = dt, 0.5 * dt, dt / 6.0
-        c_stage2 = np.array([[1.0, h2, 0.0, 0.0, 0.0, 0.0], [0.0, 1.0, h2, 0.0, 0.0, 0.0]])
-        c_stage3 = np.array([[1.0, h2, h2 * h2, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, h2, 0.0, 0.0]])
-        c_stage4 = np.array([[1.0, h, 0.0, h * h2, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0, h, 0.0]])
-        c_next = np.array(
-            [[1.0, h, h * h6, h * h6, h * h6, 0.0], [0.0, 1.0, h6, 2.0 * h6, 2.0 * h6, h6]]
-        )
-        b = np.zeros((6, n))
-        b[0], b[1] = self.q0, self.v0
-        qs = np.empty(n)  # stage state, overwritten at every stage
-        vs = np.empty(n)
-        a_stage = np.empty((n, m))  # A(q_s) with cable_update="stage"
+        torque_at: TorqueAt | None = None
+        f_held = np.empty(m)  # F_k (+ Ω_k), held over the step with cable_update="stage"
+        if self.cable_update == "stage":
+            a_stage = np.empty((n, m))  # A(q_s), overwritten at every stage
+
+            def stage_torque(qs: FloatArray) -> FloatArray:
+                return structure_into(geo_model, geo_data, qs, a_stage).dot(f_held)
+
+            torque_at = stage_torque
+
+        advance = INTEGRATORS[self.integrator](dt, q_rec, v_rec, torque_at)
         limit2 = DIVERGENCE_SPEED**2
         every = max(1, k_all // 100)
         diverged: tuple[int, str] | None = None
@@ -347,35 +236,17 @@ class Simulation:
             _applied_into(a_mat, rec, k, omega_all, omega_on[k], app_rec)
             if k == steps:
                 break
-            applied = app_rec[k]
             model, data = models[plant_of[k]]
-            if rk4 and not stage:
-                # Classical RK4 on (q, v) with the torque held:
-                # q2 = q + h/2 v,           v2 = v + h/2 k1,
-                # q3 = q + h/2 v2,          v3 = v + h/2 k2,
-                # q4 = q + h v3,            v4 = v + h k3,
-                # q⁺ = q + h v + h²/6 (k1 + k2 + k3), v⁺ = v + h/6 (k1 + 2 k2 + 2 k3 + k4).
-                _stage_into(c_stage2, b, 2, aba(model, data, q, v, applied), qs, vs)
-                _stage_into(c_stage3, b, 3, aba(model, data, qs, vs, applied), qs, vs)
-                _stage_into(c_stage4, b, 4, aba(model, data, qs, vs, applied), qs, vs)
-                vv = _finish_into(c_next, b, aba(model, data, qs, vs, applied), q_rec, v_rec, k + 1)
-            elif rk4:
-                # the same RK4 with the tensions held and A(q_s) at every stage
-                f_applied = rec[k, :m] + omega_all[k] if omega_on[k] else rec[k, :m]
-                _stage_into(c_stage2, b, 2, aba(model, data, q, v, applied), qs, vs)
-                tau_s = structure_into(geo_model, geo_data, qs, a_stage).dot(f_applied)
-                _stage_into(c_stage3, b, 3, aba(model, data, qs, vs, tau_s), qs, vs)
-                tau_s = structure_into(geo_model, geo_data, qs, a_stage).dot(f_applied)
-                _stage_into(c_stage4, b, 4, aba(model, data, qs, vs, tau_s), qs, vs)
-                tau_s = structure_into(geo_model, geo_data, qs, a_stage).dot(f_applied)
-                vv = _finish_into(c_next, b, aba(model, data, qs, vs, tau_s), q_rec, v_rec, k + 1)
-            else:  # symplectic Euler (see symplectic_euler_step)
-                euler = symplectic_euler_step(model, data, q, v, applied, dt)
-                if euler is None:
-                    diverged = (k + 1, "the implicit Euler step did not converge (reduce dt)")
-                    break
-                q_rec[k + 1], v_rec[k + 1] = euler
-                vv = float(euler[1].dot(euler[1]))
+            if torque_at is not None:
+                if omega_on[k]:
+                    np.add(rec[k, :m], omega_all[k], out=f_held)
+                else:
+                    f_held[:] = rec[k, :m]
+            try:
+                vv = advance(model, data, q, v, app_rec[k], k)  # writes q_rec[k+1], v_rec[k+1]
+            except StepFailed as failed:
+                diverged = (k + 1, str(failed))
+                break
             # every stage derivative enters v⁺, so a finite v⁺ below the limit means a finite,
             # bounded step (q⁺ is then finite too)
             if not vv < limit2:
@@ -484,57 +355,6 @@ class Simulation:
             upper_limits=robot.upper_limits,
             meta=meta,
         )
-
-
-EULER_TOL = 1e-14
-"""Relative change of the iterate u (see :func:`symplectic_euler_step`) that ends the
-iteration."""
-EULER_MAX_ITER = 50
-
-
-def symplectic_euler_step(
-    model: pin.Model, data: pin.Data, q: FloatArray, v: FloatArray, tau: FloatArray, h: float
-) -> tuple[FloatArray, FloatArray] | None:
-    r"""One symplectic Euler step (momentum implicit, position explicit): (q⁺, v⁺).
-
-    For H(q, p) = ½ pᵀM(q)⁻¹p + V(q) with p = M(q) q̇ and the torque τ held, symplectic
-    Euler is p⁺ = p + h (τ − ∂H/∂q(q, p⁺)), q⁺ = q + h M(q)⁻¹p⁺. With u = M(q)⁻¹p⁺ and
-    −∂H/∂q = ∂L/∂q = C(q, u)ᵀu − G(q) (Pinocchio's C satisfies Ṁ = C + Cᵀ):
-
-    .. math::
-        M(q)\,u = M(q)\,v + h\,(\tau + C(q, u)^T u - G(q)), \qquad
-        q^+ = q + h\,u, \qquad v^+ = M(q^+)^{-1} M(q)\,u
-
-    u is found by fixed-point iteration from the explicit step v + h q̈(q, v) (a contraction
-    for h‖M⁻¹‖‖∂(Cᵀu)/∂u‖ < 1: a few iterations at these steps). The arm's M depends on q,
-    so H is not separable and the explicit velocity form v⁺ = v + h q̈(q, v), q⁺ = q + h v⁺
-    is not symplectic (its energy error grows linearly in time); this form is, so the energy
-    error of a passive swing stays bounded.
-
-    Returns:
-        (q⁺ [rad], v⁺ [rad/s]), or None when the iteration does not settle to ``EULER_TOL``
-        in ``EULER_MAX_ITER`` iterations (the step is too large for the motion).
-    """
-    mass = _symmetric(pin.crba(model, data, q))
-    m_inv = np.linalg.inv(mass)
-    rhs = mass.dot(v) + h * (tau - pin.computeGeneralizedGravity(model, data, q))
-    u = v + h * pin.aba(model, data, q, v, tau)
-    for _ in range(EULER_MAX_ITER):
-        u_next = m_inv.dot(rhs + h * pin.computeCoriolisMatrix(model, data, q, u).T.dot(u))
-        step = u_next - u
-        u = u_next
-        if not math.isfinite(u.dot(u)):
-            return None
-        if math.sqrt(step.dot(step)) <= EULER_TOL * (1.0 + math.sqrt(u.dot(u))):
-            q_next = q + h * u
-            mass_next = _symmetric(pin.crba(model, data, q_next))
-            return q_next, np.linalg.solve(mass_next, mass.dot(u))
-    return None
-
-
-def _symmetric(upper: FloatArray) -> FloatArray:
-    """The symmetric matrix whose upper triangle is that of ``upper`` (CRBA fills it)."""
-    return np.triu(upper) + np.triu(upper, 1).T
 
 
 def warm_up(

@@ -1,0 +1,22 @@
+"""What the loop needs of a planned reference."""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+class Trajectory(Protocol):
+    """What the loop needs of a planned reference (``cdrr_pin.planning.JointTrajectory``)."""
+
+    t: FloatArray
+    q: FloatArray
+    v: FloatArray
+    a: FloatArray
+    hand_des: FloatArray
+
+    def resample(self, dt: float) -> Trajectory: ...
