@@ -82,3 +82,21 @@ def write_json(path: str | os.PathLike[str], data: Any, durable: bool = False) -
     """Write ``data`` as strict JSON (NaN → null), atomically."""
     text = json.dumps(json_safe(data), indent=2, default=str, allow_nan=False)
     return atomic_write_text(path, text, durable)
+
+
+def check_output_dir(out: Path) -> None:
+    """Create ``out`` if needed and prove it is writable, before any simulation runs.
+
+    Raises:
+        OutputError: It cannot be created or written (the message names it).
+    """
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".write-test.", dir=out)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OutputError(
+            f"cannot write results to {out}: {exc.strerror or exc} "
+            "(choose another directory with --out)"
+        ) from None

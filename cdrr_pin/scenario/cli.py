@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from cdrr_pin._io import write_json
+from cdrr_pin._io import check_output_dir, write_json
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from cdrr_pin.scenario.reproduce import QUICK_DURATION, reproduce
+    from cdrr_pin.paper.reproduce import QUICK_DURATION, reproduce
 
     duration = (
         args.duration if args.duration is not None else (QUICK_DURATION if args.quick else None)
@@ -28,7 +28,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from cdrr_pin.scenario.config import load_scenario
-    from cdrr_pin.scenario.reproduce import check_output_dir
     from cdrr_pin.scenario.runner import Progress, metrics_table, run_cases
 
     s = load_scenario(args.scenario)
@@ -87,7 +86,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=_cmd_reproduce)
 
     p = sub.add_parser("run", help="run the cases of a scenario file")
-    p.add_argument("scenario", help="scenario TOML file (see cdrr_pin/scenario/paper.toml)")
+    p.add_argument("scenario", help="scenario TOML file (see cdrr_pin/paper/paper.toml)")
     p.add_argument("--out", default="results", help="output directory (default: results/)")
     p.add_argument("--case", action="append", default=None, help="run only this case (repeatable)")
     p.add_argument("--allocator", default=None, help="override the scenario's allocator")

@@ -1,4 +1,4 @@
-"""Scenario files: parse and validate a study's TOML definition (see ``paper.toml``).
+"""Scenario files: parse and validate a study's TOML definition (e.g. ``paper/paper.toml``).
 
 Every error names the file, the key (dotted, e.g. ``controllers.lyapunov.kp``) and what was
 expected. Angles are typed in degrees in the file (keys ending in ``_deg``) and converted to
@@ -11,7 +11,6 @@ import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -20,8 +19,6 @@ import numpy as np
 from cdrr_pin._toml import read_toml
 from cdrr_pin.errors import ScenarioError
 from cdrr_pin.planning import MODES, PlannerParams
-
-PAPER_SCENARIO = "paper.toml"
 
 _TOP = {
     "name",
@@ -518,11 +515,17 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     return parse_scenario(data, source=str(p), base=p.parent)
 
 
-def paper_scenario_path() -> Path:
-    """The shipped scenario of the paper's study."""
-    return Path(str(resources.files("cdrr_pin.scenario").joinpath(PAPER_SCENARIO)))
+_MOVED = {
+    "PAPER_SCENARIO": "cdrr_pin.paper.scenario",
+    "paper_scenario_path": "cdrr_pin.paper.scenario",
+    "load_paper_scenario": "cdrr_pin.paper.scenario",
+}
 
 
-def load_paper_scenario() -> Scenario:
-    """The paper's study (``cdrr_pin/scenario/paper.toml``)."""
-    return load_scenario(paper_scenario_path())
+def __getattr__(name: str) -> Any:
+    """The paper's scenario moved to :mod:`cdrr_pin.paper.scenario`; old imports still work."""
+    if name in _MOVED:
+        import importlib
+
+        return getattr(importlib.import_module(_MOVED[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

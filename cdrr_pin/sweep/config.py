@@ -42,7 +42,8 @@ from typing import Any
 
 from cdrr_pin._toml import read_toml
 from cdrr_pin.errors import ScenarioError
-from cdrr_pin.scenario.config import Scenario, load_scenario, paper_scenario_path
+from cdrr_pin.paper.scenario import paper_scenario_path
+from cdrr_pin.scenario.config import Scenario, load_scenario
 
 _TOP = {
     "name",
