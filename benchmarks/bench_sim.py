@@ -126,7 +126,7 @@ def main(argv: list[str] | None = None) -> None:
     robot = cdrr_pin.load_robot()
     f_min, f_max = robot.tension_bounds
     start = time.perf_counter()
-    traj = plan(robot, paper_hand_path(robot), paper.PHI0, args.duration, DEFAULT_DT)
+    traj = plan(robot, paper_hand_path(robot, paper.PHI0), paper.PHI0, args.duration, DEFAULT_DT)
     steps = len(traj.t) - 1
     print(
         f"paper scenario: {args.duration:g} s at dt = {DEFAULT_DT * 1e3:g} ms ({steps} steps), "

@@ -9,10 +9,14 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from cdrr_pin.errors import CdrrError
+
+if TYPE_CHECKING:
+    from cdrr_pin.model.robot import CableRobot
 
 Handler = Callable[[argparse.Namespace], int]
 
@@ -23,11 +27,32 @@ def _fmt(a: np.ndarray, digits: int = 4) -> str:
     )
 
 
+def _configuration(args: argparse.Namespace, robot: CableRobot) -> np.ndarray:
+    """``--q`` in radians; without it φ0 for the paper's arm, and an error for any other."""
+    from cdrr_pin.errors import InvalidArgument
+
+    if args.q is not None:
+        if len(args.q) != robot.nq:
+            raise InvalidArgument(
+                f"--q needs {robot.nq} angles [deg] ({', '.join(robot.model.names[1:])}), "
+                f"got {len(args.q)}"
+            )
+        return np.deg2rad(np.array(args.q, dtype=float))
+    if args.urdf is None:
+        from cdrr_pin.paper import PHI0
+
+        return PHI0.copy()
+    raise InvalidArgument(
+        f"give the configuration with --q: {robot.nq} angles [deg] of "
+        f"{', '.join(robot.model.names[1:])} (only the paper's arm has a default, phi0)"
+    )
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from cdrr_pin import load_robot, paper
+    from cdrr_pin import load_robot
 
     robot = load_robot(args.urdf, args.cables_file)
-    q = paper.PHI0 if args.q is None else np.deg2rad(np.array(args.q, dtype=float))
+    q = _configuration(args, robot)
     print(f"robot: {robot}")
     print(f"q = {_fmt(np.rad2deg(q), 2)} deg")
     print(f"M(q) [kg m^2] =\n{_fmt(robot.mass_matrix(q), 5)}")
@@ -37,14 +62,14 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_cables(args: argparse.Namespace) -> int:
-    from cdrr_pin import load_robot, paper
+    from cdrr_pin import load_robot
     from cdrr_pin.cables import wrench_closure
 
     robot = load_robot(args.urdf, args.cables_file)
     if robot.cables is None:
         print("this robot has no cables: give --cables FILE.toml", file=sys.stderr)
         return 2
-    q = paper.PHI0 if args.q is None else np.deg2rad(np.array(args.q, dtype=float))
+    q = _configuration(args, robot)
     lengths, _, a = robot.cable_kinematics(q)
     report = wrench_closure(a)
     f_min, f_max = robot.tension_bounds
@@ -91,7 +116,7 @@ def _build_parser() -> argparse.ArgumentParser:
             type=float,
             default=None,
             metavar="DEG",
-            help="configuration in degrees (default: the paper's phi0)",
+            help="configuration in degrees (default for the paper's arm: phi0)",
         )
 
     p = sub.add_parser("demo", help="print M, G and the hand position at phi0")

@@ -331,7 +331,7 @@ def test_closure_margin_along_the_planned_paper_motion(paper_robot):
     from cdrr_pin.allocation import LambdaIntervalAllocator
     from cdrr_pin.planning import paper_hand_path, plan
 
-    traj = plan(paper_robot, paper_hand_path(paper_robot), paper.PHI0, 10.0, 0.01)
+    traj = plan(paper_robot, paper_hand_path(paper_robot, paper.PHI0), paper.PHI0, 10.0, 0.01)
     alloc = LambdaIntervalAllocator(1.0, 150.0)
     margins, shortest, peak = [], np.inf, 0.0
     for q, v, a in zip(traj.q, traj.v, traj.a):
@@ -358,7 +358,7 @@ def test_readme_cable_table(paper_robot, f_min, peak, integral):
     from cdrr_pin.planning import paper_hand_path, plan
     from cdrr_pin.sim import trapezoid
 
-    traj = plan(paper_robot, paper_hand_path(paper_robot), paper.PHI0, 10.0, 0.01)
+    traj = plan(paper_robot, paper_hand_path(paper_robot, paper.PHI0), paper.PHI0, 10.0, 0.01)
     alloc = LambdaIntervalAllocator(f_min, 150.0)
     sig, cond, marg, tens = [], [], [], []
     for q, v, a in zip(traj.q, traj.v, traj.a):

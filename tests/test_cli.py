@@ -64,6 +64,25 @@ def test_cables_at_another_configuration_in_degrees(capsys):
 def test_bad_input_is_a_message_not_a_traceback(capsys, tmp_path):
     assert main(["demo", "--q", "1", "2"]) == 2
     err = capsys.readouterr().err
-    assert "cdrr-pin demo: error:" in err and "'q' must have shape (3,)" in err
+    assert "cdrr-pin demo: error:" in err and "--q needs 3 angles [deg]" in err
     assert main(["cables", "--urdf", str(tmp_path / "none.urdf")]) == 2
     assert "none.urdf: URDF file not found" in capsys.readouterr().err
+
+
+def test_another_arm_gets_no_default_configuration(capsys, tmp_path):
+    """Only the paper's arm defaults to phi0: a URDF of one's own (here a 3-joint copy of the
+    paper's arm) is never silently put in the paper's pose; it needs --q."""
+    import shutil
+
+    from cdrr_pin.model import resources
+
+    urdf = tmp_path / "my_arm.urdf"
+    shutil.copyfile(resources.paper_urdf(), urdf)
+    assert main(["demo", "--urdf", str(urdf)]) == 2
+    err = capsys.readouterr().err
+    assert "give the configuration with --q: 3 angles [deg] of phi1, phi2, phi3" in err
+    assert main(["demo", "--urdf", str(urdf), "--q", "0", "90", "0"]) == 0
+    out = capsys.readouterr().out
+    hand = paper.hand_position(np.deg2rad([0.0, 90.0, 0.0]))  # closed form, no Pinocchio
+    printed = out.split("hand(q) [m] = ")[1].replace("[", "").replace("]", "").split()
+    np.testing.assert_allclose([float(x) for x in printed], hand, atol=1e-4)

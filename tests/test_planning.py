@@ -52,12 +52,12 @@ def robot() -> cdrr_pin.CableRobot:
 
 @pytest.fixture(scope="module")
 def paper_path(robot: cdrr_pin.CableRobot) -> PaperHandPath:
-    return paper_hand_path(robot)
+    return paper_hand_path(robot, paper.PHI0)
 
 
 @pytest.fixture(scope="module")
 def reach_path(robot: cdrr_pin.CableRobot) -> ReachHandPath:
-    return cross_body_reach_path(robot)
+    return cross_body_reach_path(robot, paper.PHI0)
 
 
 @pytest.fixture(scope="module")
@@ -271,7 +271,7 @@ def test_at_and_resample_are_consistent(plans: dict[str, JointTrajectory]) -> No
 def test_default_sampling_is_the_simulation_step(
     robot: cdrr_pin.CableRobot, paper_path: PaperHandPath
 ) -> None:
-    traj = plan(robot, paper_path)
+    traj = plan(robot, paper_path, paper.PHI0, 10.0)
     assert traj.t.size == 100001
     assert traj.dt == pytest.approx(1e-4)
     assert traj.inside_limits and traj.max_task_error < 1e-3
@@ -391,17 +391,24 @@ def test_unreachable_target_reports_the_error(
 
 def test_planner_input_errors(robot: cdrr_pin.CableRobot, paper_path: PaperHandPath) -> None:
     with pytest.raises(PlanningError, match="inverted joint range"):
-        plan(robot, paper_path, lower=UPPER, upper=LOWER)
+        plan(robot, paper_path, paper.PHI0, DUR, lower=UPPER, upper=LOWER)
     with pytest.raises(PlanningError, match="empty joint range"):
-        plan(robot, paper_path, lower=LOWER, upper=np.array([LOWER[0], UPPER[1], UPPER[2]]))
+        plan(
+            robot,
+            paper_path,
+            paper.PHI0,
+            DUR,
+            lower=LOWER,
+            upper=np.array([LOWER[0], UPPER[1], UPPER[2]]),
+        )
     with pytest.raises(PlanningError, match="larger than half its range"):
-        plan(robot, paper_path, params=PlannerParams(rho=math.radians(80.0)))
+        plan(robot, paper_path, paper.PHI0, DUR, params=PlannerParams(rho=math.radians(80.0)))
     with pytest.raises(PlanningError, match="outside the joint range"):
-        plan(robot, paper_path, q0=np.radians([-50.0, 150.0, 280.0]))
+        plan(robot, paper_path, np.radians([-50.0, 150.0, 280.0]), DUR)
     with pytest.raises(PlanningError, match="l_s must be a scalar or have 3 entries"):
-        plan(robot, paper_path, params=PlannerParams(l_s=(1e-5, 1e-5)))
+        plan(robot, paper_path, paper.PHI0, DUR, params=PlannerParams(l_s=(1e-5, 1e-5)))
     with pytest.raises(InvalidArgument, match="duration must be finite and > 0"):
-        plan(robot, paper_path, duration=0.0)
+        plan(robot, paper_path, paper.PHI0, duration=0.0)
 
 
 @pytest.mark.parametrize(

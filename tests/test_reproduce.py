@@ -13,8 +13,8 @@ import pytest
 
 from cdrr_pin import errors
 from cdrr_pin.cli import main
-from cdrr_pin.scenario import reproduce as rep
-from cdrr_pin.scenario.config import load_paper_scenario
+from cdrr_pin.paper import reproduce as rep
+from cdrr_pin.paper.scenario import load_paper_scenario
 from cdrr_pin.sim import SimResult, trapezoid
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -173,6 +173,8 @@ def test_run_command_on_a_user_scenario(tmp_path):
     scenario = tmp_path / "mine.toml"
     scenario.write_text("""
 duration = 0.2
+[initial]
+q0_deg = [-10.0, 150.0, 280.0]
 [metrics]
 track_from = 0.0
 [simulation]

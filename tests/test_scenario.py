@@ -9,7 +9,8 @@ import pytest
 
 from cdrr_pin import errors, paper
 from cdrr_pin.control import CONTROLLER_PARAMETERS
-from cdrr_pin.scenario.config import load_paper_scenario, load_scenario, paper_scenario_path
+from cdrr_pin.paper.scenario import load_paper_scenario, paper_scenario_path
+from cdrr_pin.scenario.config import load_scenario
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -161,6 +162,27 @@ def test_valid_minimal_scenario_and_defaults(tmp_path):
     assert s.urdf is None and s.cables is None  # the paper's arm
     assert s.planner.rho == pytest.approx(math.radians(10.0))
     assert [c.name for c in s.cases] == ["one"]
+
+
+def test_no_arm_gets_the_papers_initial_pose_by_default(tmp_path):
+    """A scenario without ``initial.q0_deg`` is refused when it is built, even for a 3-joint
+    arm (the paper's own arm here): q0 comes from the scenario, never from the paper."""
+    from cdrr_pin.scenario.runner import build_robot, build_trajectory, initial_configuration
+
+    path = tmp_path / "s.toml"
+    path.write_text(BASE)
+    s = load_scenario(path)
+    robot = build_robot(s)
+    assert robot.nq == 3
+    with pytest.raises(errors.ScenarioError, match=r"'initial.q0_deg': missing; give the 3"):
+        initial_configuration(s, robot)
+    with pytest.raises(errors.ScenarioError, match=r"s\.toml: key 'initial.q0_deg'"):
+        build_trajectory(s, robot)
+    path.write_text(
+        BASE.replace("[simulation]", "[initial]\nq0_deg = [0.0, 90.0, 300.0]\n[simulation]")
+    )
+    q0 = initial_configuration(load_scenario(path), robot)
+    assert q0 == pytest.approx([0.0, math.pi / 2, math.radians(300.0)])
 
 
 def test_missing_and_broken_files(tmp_path):

@@ -71,7 +71,7 @@ def robot() -> cdrr_pin.CableRobot:
 @pytest.fixture(scope="module")
 def traj(robot: cdrr_pin.CableRobot) -> JointTrajectory:
     """The paper's planned motion, 4 s at the default step (runs take what they need)."""
-    return plan(robot, paper_hand_path(robot), paper.PHI0, 4.0, DEFAULT_DT)
+    return plan(robot, paper_hand_path(robot, paper.PHI0), paper.PHI0, 4.0, DEFAULT_DT)
 
 
 def interval(robot: cdrr_pin.CableRobot) -> LambdaIntervalAllocator:

@@ -28,7 +28,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from cdrr_pin._checks import as_vector
 from cdrr_pin.errors import InvalidArgument
-from cdrr_pin.paper import PHI0
 
 FloatArray = NDArray[np.float64]
 
@@ -143,12 +142,13 @@ class _HasHand(Protocol):
     def hand_position(self, q: ArrayLike) -> FloatArray: ...
 
 
-def paper_hand_path(robot: _HasHand, q0: ArrayLike = PHI0) -> PaperHandPath:
+def paper_hand_path(robot: _HasHand, q0: ArrayLike) -> PaperHandPath:
     """The paper's hand path (Eq. 37) anchored at the hand position of ``q0``.
 
     Args:
         robot: Any arm with ``hand_position(q)`` (a :class:`~cdrr_pin.model.CableRobot`).
-        q0: Initial configuration [rad]; default phi0 = (−10°, 150°, 280°) of the paper.
+        q0: Initial configuration [rad] (the paper's study uses φ0 = (−10°, 150°, 280°),
+            ``cdrr_pin.paper.PHI0``).
     """
     origin = robot.hand_position(q0)
     return PaperHandPath((float(origin[0]), float(origin[1]), float(origin[2])))
@@ -242,7 +242,7 @@ CROSS_BODY_REACH = 0.35  # [m]
 
 def cross_body_reach_path(
     robot: _HasHand,
-    q0: ArrayLike = PHI0,
+    q0: ArrayLike,
     reach: float = CROSS_BODY_REACH,
     direction: ArrayLike = (0.0, 1.0, 0.0),
     start: float = 1.0,

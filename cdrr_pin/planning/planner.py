@@ -36,7 +36,6 @@ from numpy.typing import ArrayLike, NDArray
 from cdrr_pin._checks import as_vector
 from cdrr_pin.errors import InvalidArgument, PlanningError
 from cdrr_pin.model.robot import CableRobot
-from cdrr_pin.paper import PHI0
 from cdrr_pin.planning.box_qp import solve_box_qp
 from cdrr_pin.planning.jla import _weight, check_limits, check_rho, limit_distance
 from cdrr_pin.planning.params import PlannerParams
@@ -159,8 +158,8 @@ def plan_knots(
 def plan(
     robot: CableRobot,
     path: HandPath,
-    q0: ArrayLike = PHI0,
-    duration: float = 10.0,
+    q0: ArrayLike,
+    duration: float,
     dt: float = SIM_DT,
     params: PlannerParams | None = None,
     jla: bool = True,
@@ -172,7 +171,8 @@ def plan(
     Args:
         robot: The arm (any :class:`~cdrr_pin.model.CableRobot` with nq = nv).
         path: The desired hand path X_des(t) in the world frame (a :class:`HandPath`).
-        q0: Initial configuration q_d(0) [rad] (default phi0 of the paper).
+        q0: Initial configuration q_d(0) [rad] (the scenario's or the caller's; there is no
+            default, so that no robot silently starts where the paper's arm does).
         duration: Planned time span [s] (> 0).
         dt: Sampling step of the returned trajectory [s] (default 0.1 ms, the simulation's);
             planning itself runs at ``params.plan_dt`` (shortened so that the knots end

@@ -45,16 +45,20 @@ def build_robot(s: Scenario) -> CableRobot:
 
 
 def initial_configuration(s: Scenario, robot: CableRobot) -> np.ndarray:
-    """q0 [rad]: the scenario's, or phi0 for the paper's arm."""
+    """q0 [rad]: the scenario's ``initial.q0_deg`` (required: no robot gets a default pose).
+
+    Raises:
+        ScenarioError: ``initial.q0_deg`` is missing or has the wrong number of angles.
+    """
     from cdrr_pin.errors import ScenarioError
-    from cdrr_pin.paper import PHI0
 
     if s.q0 is None:
-        if robot.nq != 3:
-            raise ScenarioError(
-                s.source, "initial.q0_deg", f"missing; the robot has {robot.nq} joints"
-            )
-        return PHI0.copy()
+        raise ScenarioError(
+            s.source,
+            "initial.q0_deg",
+            f"missing; give the {robot.nq} initial joint angles [deg] of "
+            f"{', '.join(robot.model.names[1:])}",
+        )
     if len(s.q0) != robot.nq:
         raise ScenarioError(
             s.source, "initial.q0_deg", f"expected {robot.nq} angles, got {len(s.q0)}"
