@@ -5,11 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import NonFiniteError, ShapeError
 
-FloatArray = NDArray[np.float64]
 _F64 = np.dtype(np.float64)
 
 

@@ -33,13 +33,12 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from cdrr_pin._toml import read_toml
+from cdrr_pin._types import FloatArray
 from cdrr_pin.cables._kernels import structure_into as _structure_into
 from cdrr_pin.errors import CableSetError, FrameNotFound
-
-FloatArray = NDArray[np.float64]
 
 DEFAULT_F_MIN = 1.0  # [N] a cable must stay taut
 DEFAULT_F_MAX = 150.0  # [N] what a rehabilitation motor can give

@@ -21,12 +21,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.optimize import nnls
 
 from cdrr_pin._checks import as_matrix
-
-FloatArray = NDArray[np.float64]
+from cdrr_pin._types import FloatArray
 
 RANK_TOL = 1e-9  # relative to the largest singular value
 

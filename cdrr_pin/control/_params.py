@@ -5,11 +5,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import ControlError
-
-FloatArray = NDArray[np.float64]
 
 
 def positive_array(

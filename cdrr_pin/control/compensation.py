@@ -5,14 +5,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.control import defaults
 from cdrr_pin.control._kernels import compensated_feedback as _compensated_feedback
 from cdrr_pin.control._params import check_joint_count, common_size, positive_array, to_json
 from cdrr_pin.errors import ControlError
-
-FloatArray = NDArray[np.float64]
 
 #: The bound's regressor θ, as recorded in :meth:`IndependentJointCompensation.params`.
 THETA = "(1, |v|, |a_d|)"

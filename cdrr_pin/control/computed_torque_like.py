@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.control._kernels import pd_feedback as _pd_feedback
 from cdrr_pin.control._params import check_joint_count, common_size, positive_array, to_json
 from cdrr_pin.control.base import Controller
 from cdrr_pin.control.compensation import IndependentJointCompensation
 from cdrr_pin.errors import ControlError
-
-FloatArray = NDArray[np.float64]
 
 
 class ComputedTorqueLike(Controller):

@@ -6,8 +6,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.control._kernels import lyapunov_feedback as _lyapunov_feedback
 from cdrr_pin.control._kernels import shifted_acceleration as _shifted_acceleration
 from cdrr_pin.control._params import model_and_gains, positive_float, to_json
@@ -15,8 +16,6 @@ from cdrr_pin.control.base import Controller
 
 if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
-
-FloatArray = NDArray[np.float64]
 
 
 class LyapunovController(Controller):

@@ -4,18 +4,16 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.control._kernels import pd_feedback as _pd_feedback
 from cdrr_pin.control._params import model_and_gains, to_json
 from cdrr_pin.control.base import Controller
 
 if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
-
-FloatArray = NDArray[np.float64]
 
 
 class PDGravity(Controller):

@@ -15,16 +15,16 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from cdrr_pin._checks import as_vector
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import FrameNotFound, InvalidArgument, MalformedUrdf, UrdfNotFound
 from cdrr_pin.model import resources
 
 if TYPE_CHECKING:
     from cdrr_pin.cables.cable_set import CableGeometry, CableSet
 
-FloatArray = NDArray[np.float64]
 
 HAND_FRAME = "hand"
 

@@ -25,12 +25,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from cdrr_pin._checks import as_vector
+from cdrr_pin._types import FloatArray
 from cdrr_pin.paper.constants import GRAVITY, HAND_DISTANCE, I2Z, I3Z, L_A, L_F, M_F, M_H
-
-FloatArray = NDArray[np.float64]
 
 
 def _q(q: ArrayLike) -> tuple[float, float, float]:

@@ -20,11 +20,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import PlanningError
-
-FloatArray = NDArray[np.float64]
 
 
 def check_limits(

@@ -24,12 +24,11 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from cdrr_pin._checks import as_vector
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import InvalidArgument
-
-FloatArray = NDArray[np.float64]
 
 
 @runtime_checkable

@@ -31,9 +31,10 @@ import time
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from cdrr_pin._checks import as_vector
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import InvalidArgument, PlanningError
 from cdrr_pin.model.robot import CableRobot
 from cdrr_pin.planning.box_qp import solve_box_qp
@@ -41,8 +42,6 @@ from cdrr_pin.planning.jla import _weight, check_limits, check_rho, limit_distan
 from cdrr_pin.planning.params import PlannerParams
 from cdrr_pin.planning.paths import HandPath
 from cdrr_pin.planning.trajectory import JointTrajectory
-
-FloatArray = NDArray[np.float64]
 
 #: Default sampling step of the output [s]: the simulation's step (DESIGN.md §2).
 SIM_DT = 1e-4  # [s]

@@ -13,14 +13,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import InvalidArgument
 from cdrr_pin.planning.jla import limit_distance
 from cdrr_pin.planning.paths import HandPath
-
-FloatArray = NDArray[np.float64]
 
 
 def sample_times(duration: float, dt: float) -> FloatArray:

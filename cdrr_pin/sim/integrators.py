@@ -20,13 +20,12 @@ from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import NDArray
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import SimulationError
 from cdrr_pin.sim._kernels import finish_into as _finish_into
 from cdrr_pin.sim._kernels import stage_into as _stage_into
 
-FloatArray = NDArray[np.float64]
 TorqueAt = Callable[[FloatArray], FloatArray]
 """τ [N·m] at a stage configuration q_s [rad] (the tensions held, the geometry re-evaluated)."""
 

@@ -28,6 +28,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation.base import write_record
 from cdrr_pin.errors import InvalidArgument, SimulationDiverged, UnstableTimeStep
 from cdrr_pin.sim._kernels import applied_into as _applied_into
@@ -51,7 +52,6 @@ if TYPE_CHECKING:
     from cdrr_pin.control import Controller
     from cdrr_pin.model.robot import CableRobot
 
-FloatArray = NDArray[np.float64]
 
 DEFAULT_DT = 1e-4  # [s] stable and accurate for the paper's gains (see README, "Time step")
 CABLE_UPDATES = ("hold", "stage")

@@ -23,12 +23,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import InvalidArgument
 
 if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -7,14 +7,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
+
+from cdrr_pin._types import FloatArray
 
 if TYPE_CHECKING:
     from cdrr_pin.control import Controller
     from cdrr_pin.model.robot import CableRobot
     from cdrr_pin.sim.trajectory import Trajectory
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
