@@ -31,7 +31,7 @@ import cdrr_pin
 from cdrr_pin import paper
 from cdrr_pin.allocation import LambdaIntervalAllocator, PseudoInverseAllocator, make_allocator
 from cdrr_pin.control import Controller, make_controller
-from cdrr_pin.errors import OutputError, SimulationDiverged, UnstableTimeStep
+from cdrr_pin.errors import InvalidArgument, OutputError, SimulationDiverged, UnstableTimeStep
 from cdrr_pin.planning import JointTrajectory, paper_hand_path, plan
 from cdrr_pin.sim import (
     DEFAULT_DT,
@@ -594,3 +594,49 @@ def test_uncertainty_and_disturbance_change_the_paper_metrics(robot, traj, sched
     a, b = plain.metrics(track_from=0.0), scheduled.metrics(track_from=0.0)
     assert b["tracking_integral"] > a["tracking_integral"]
     assert not math.isclose(b["tension_integral"], a["tension_integral"], rel_tol=1e-6)
+
+
+# --- a rate-limited allocator steps with the simulation ----------------------------------------
+
+
+def test_a_rate_limited_allocator_must_step_with_the_simulation(robot, traj) -> None:  # type: ignore[no-untyped-def]
+    """The rate limit |F_k − F_{k−1}| ≤ max_rate·dt is only what it says when the allocator's
+    dt is the loop's: a mismatch is refused, a match runs and keeps the limit."""
+    f_min, f_max = robot.tension_bounds
+    ctl = make_controller("pd_gravity", robot)
+    wrong = LambdaIntervalAllocator(f_min, f_max, max_rate=2000.0, dt=2 * DEFAULT_DT)
+    with pytest.raises(
+        InvalidArgument, match=r"dt = 0\.0002 s but the simulation steps dt = 0.0001 s"
+    ):
+        Simulation(ctl, wrong, traj, robot)
+    right = LambdaIntervalAllocator(f_min, f_max, max_rate=2000.0, dt=DEFAULT_DT)
+    res = Simulation(ctl, right, traj, robot).run(0.05)
+    steps = np.abs(np.diff(res.tensions, axis=0)).max()
+    assert steps <= 2000.0 * DEFAULT_DT * (1 + 1e-9)  # [N] per step
+
+
+def test_a_scenario_hands_its_dt_to_a_rate_limited_allocator(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from cdrr_pin.errors import ScenarioError
+    from cdrr_pin.paper.scenario import paper_scenario_path
+    from cdrr_pin.scenario.config import load_scenario
+    from cdrr_pin.scenario.runner import build_allocator, build_robot
+
+    text = paper_scenario_path().read_text()
+    marker = 'allocator = "osqp"'
+    assert marker in text
+    path = tmp_path / "rate.toml"
+    path.write_text(
+        text.replace(
+            marker, 'allocator = "interval"\nallocator_options = { max_rate = 500.0 }'
+        ).replace("dt = 1e-4", "dt = 5e-5")
+    )
+    s = load_scenario(path)
+    alloc = build_allocator(s, build_robot(s))
+    assert alloc.max_rate == 500.0 and alloc.dt == 5e-5
+    path.write_text(
+        text.replace(
+            marker, 'allocator = "interval"\nallocator_options = { max_rate = 5.0, dt = 1e-3 }'
+        )
+    )
+    with pytest.raises(ScenarioError, match=r"'simulation.allocator_options.dt': the allocator's"):
+        load_scenario(path)

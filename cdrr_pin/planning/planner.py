@@ -34,6 +34,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from cdrr_pin._checks import as_vector
+from cdrr_pin._defaults import DEFAULT_DT
 from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import InvalidArgument, PlanningError
 from cdrr_pin.model.robot import CableRobot
@@ -43,8 +44,8 @@ from cdrr_pin.planning.params import PlannerParams
 from cdrr_pin.planning.paths import HandPath
 from cdrr_pin.planning.trajectory import JointTrajectory
 
-#: Default sampling step of the output [s]: the simulation's step (DESIGN.md §2).
-SIM_DT = 1e-4  # [s]
+SIM_DT = DEFAULT_DT
+"""Default sampling step of the output [s]: the simulation's default step."""
 
 
 def _per(name: str, value: float | tuple[float, ...], n: int) -> FloatArray:

@@ -16,9 +16,13 @@ from typing import Any
 
 import numpy as np
 
+from cdrr_pin._defaults import DEFAULT_DT
 from cdrr_pin._toml import read_toml
+from cdrr_pin.allocation import ALLOCATOR_NAMES, DEFAULT_ALLOCATOR
 from cdrr_pin.errors import ScenarioError
 from cdrr_pin.planning import MODES, PlannerParams
+from cdrr_pin.sim.integrators import DEFAULT_INTEGRATOR, INTEGRATOR_NAMES
+from cdrr_pin.sim.loop import CABLE_UPDATES, DEFAULT_CABLE_UPDATE
 
 _TOP = {
     "name",
@@ -306,8 +310,12 @@ def parse_scenario(
         planner = PlannerParams(
             b0=r.number(traj, "b0", "trajectory.b0", defaults.b0, low=0.0, strict_low=True),
             rho=rho_rad,
-            l_e=r.number(traj, "l_e", "trajectory.l_e", 1.0, low=0.0, strict_low=True),
-            l_s=r.number(traj, "l_s", "trajectory.l_s", 1e-5, low=0.0, strict_low=True),
+            l_e=r.number(
+                traj, "l_e", "trajectory.l_e", float(np.min(defaults.l_e)), low=0.0, strict_low=True
+            ),
+            l_s=r.number(
+                traj, "l_s", "trajectory.l_s", float(np.min(defaults.l_s)), low=0.0, strict_low=True
+            ),
             mode=r.string(traj, "mode", "trajectory.mode", defaults.mode, MODES),  # type: ignore[arg-type]
             task_gain=r.number(
                 traj,
@@ -339,21 +347,29 @@ def parse_scenario(
     jla = r.boolean(traj, "jla", "trajectory.jla", True)
 
     sim = r.table(data, "simulation", _SIM)
-    dt = r.number(sim, "dt", "simulation.dt", 1e-4, low=0.0, strict_low=True)
+    dt = r.number(sim, "dt", "simulation.dt", DEFAULT_DT, low=0.0, strict_low=True)
     if dt > duration:
         raise r.fail(
             "simulation.dt", f"expected a step shorter than duration = {duration:g} s, got {dt:g}"
         )
-    integrator = r.string(sim, "integrator", "simulation.integrator", "rk4", ("rk4", "euler"))
-    cable_update = r.string(
-        sim, "cable_update", "simulation.cable_update", "hold", ("hold", "stage")
+    integrator = r.string(
+        sim, "integrator", "simulation.integrator", DEFAULT_INTEGRATOR, INTEGRATOR_NAMES
     )
-    allocator = r.string(sim, "allocator", "simulation.allocator", "osqp")
+    cable_update = r.string(
+        sim, "cable_update", "simulation.cable_update", DEFAULT_CABLE_UPDATE, CABLE_UPDATES
+    )
+    allocator = r.string(sim, "allocator", "simulation.allocator", DEFAULT_ALLOCATOR)
     _check_allocator(r, allocator, "simulation.allocator")
     alloc_opts = r.table(sim, "allocator_options", None, "simulation.")
     allocator_options = {
         k: r.param(v, f"simulation.allocator_options.{k}") for k, v in alloc_opts.items()
     }
+    if "dt" in allocator_options:
+        raise r.fail(
+            "simulation.allocator_options.dt",
+            "the allocator's step is the simulation's: remove it (a rate-limited allocator "
+            "gets simulation.dt)",
+        )
 
     unc = r.table(data, "uncertainty", {"windows"})
     windows = []
@@ -497,11 +513,15 @@ def parse_scenario(
 
 
 def _check_allocator(r: _Reader, name: str, key: str) -> None:
-    if name in ("osqp", "interval", "pinv") or name.startswith("qpsolvers:"):
-        return
-    raise r.fail(
-        key, f"expected one of 'osqp', 'interval', 'pinv', 'qpsolvers:<backend>', got {name!r}"
-    )
+    """``name`` must be one of :data:`cdrr_pin.allocation.ALLOCATOR_NAMES`; a name written
+    there as ``"family:<option>"`` accepts ``"family:"`` followed by any non-empty option."""
+    for valid in ALLOCATOR_NAMES:
+        family, sep, _ = valid.partition(":<")
+        if name == valid and not sep:
+            return
+        if sep and name.startswith(family + ":") and name[len(family) + 1 :]:
+            return
+    raise r.fail(key, f"expected one of {', '.join(map(repr, ALLOCATOR_NAMES))}, got {name!r}")
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:

@@ -97,9 +97,13 @@ def build_controller(s: Scenario, label: str, robot: CableRobot) -> Controller:
 
 
 def build_allocator(s: Scenario, robot: CableRobot, name: str | None = None) -> Allocator:
-    """The tension allocator, with the cable set's bounds."""
+    """The tension allocator, with the cable set's bounds; a rate-limited one (``max_rate``
+    among the options) gets the simulation's step ``s.dt`` as its ``dt``."""
     f_min, f_max = robot.tension_bounds
-    return make_allocator(name or s.allocator, f_min, f_max, **s.allocator_options)
+    options = dict(s.allocator_options)
+    if options.get("max_rate") is not None:
+        options["dt"] = s.dt
+    return make_allocator(name or s.allocator, f_min, f_max, **options)
 
 
 def preflight(s: Scenario, case: CaseSpec, allocator: str | None = None) -> None:

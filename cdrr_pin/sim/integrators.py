@@ -141,6 +141,7 @@ INTEGRATORS: dict[str, Callable[[float, FloatArray, FloatArray, TorqueAt | None]
 
 INTEGRATOR_NAMES = tuple(INTEGRATORS)
 """Valid ``integrator`` names (the first is the default)."""
+DEFAULT_INTEGRATOR = INTEGRATOR_NAMES[0]
 
 
 EULER_TOL = 1e-14

@@ -28,13 +28,20 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from cdrr_pin._defaults import DEFAULT_DT
 from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation.base import write_record
 from cdrr_pin.errors import InvalidArgument, SimulationDiverged, UnstableTimeStep
 from cdrr_pin.sim._kernels import applied_into as _applied_into
 from cdrr_pin.sim._kernels import finish_into as _finish_into
 from cdrr_pin.sim._kernels import stage_into as _stage_into
-from cdrr_pin.sim.integrators import INTEGRATOR_NAMES, INTEGRATORS, StepFailed, TorqueAt
+from cdrr_pin.sim.integrators import (
+    DEFAULT_INTEGRATOR,
+    INTEGRATOR_NAMES,
+    INTEGRATORS,
+    StepFailed,
+    TorqueAt,
+)
 from cdrr_pin.sim.integrators import symplectic_euler_step as symplectic_euler_step
 from cdrr_pin.sim.result import SimResult
 from cdrr_pin.sim.schedules import (
@@ -53,8 +60,10 @@ if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
 
 
-DEFAULT_DT = 1e-4  # [s] stable and accurate for the paper's gains (see README, "Time step")
 CABLE_UPDATES = ("hold", "stage")
+"""Valid ``cable_update`` names (the first is the default): A(q_k) held over the step, or
+A(q_s) re-evaluated at each integrator stage with the tensions held."""
+DEFAULT_CABLE_UPDATE = CABLE_UPDATES[0]
 DIVERGENCE_SPEED = 1e6  # [rad/s] a joint rate above this is treated as divergence
 
 
@@ -81,7 +90,8 @@ class Simulation:
     Raises:
         UnstableTimeStep: ``dt`` is too large for the controller's gains (see
             :func:`check_time_step`); the message gives the largest stable step.
-        InvalidArgument: Mismatched sizes, unknown integrator, robot without cables.
+        InvalidArgument: Mismatched sizes, unknown integrator, robot without cables, or a
+            rate-limited allocator (``max_rate``) whose ``dt`` is not the simulation's.
     """
 
     def __init__(
@@ -92,8 +102,8 @@ class Simulation:
         plant: CableRobot | PlantSchedule,
         disturbance: DisturbanceSchedule | None = None,
         dt: float = DEFAULT_DT,
-        integrator: str = "rk4",
-        cable_update: str = "hold",
+        integrator: str = DEFAULT_INTEGRATOR,
+        cable_update: str = DEFAULT_CABLE_UPDATE,
         check_dt: str = "raise",
         q0: FloatArray | None = None,
         v0: FloatArray | None = None,
@@ -110,6 +120,13 @@ class Simulation:
             )
         if check_dt not in ("raise", "warn", "off"):
             raise InvalidArgument(f"check_dt must be 'raise', 'warn' or 'off', got {check_dt!r}")
+        if getattr(allocator, "max_rate", None) is not None:
+            alloc_dt = getattr(allocator, "dt", None)
+            if alloc_dt is None or abs(alloc_dt - dt) > 1e-12 * dt:
+                raise InvalidArgument(
+                    f"the allocator limits the tension rate over dt = {alloc_dt} s but the "
+                    f"simulation steps dt = {dt:g} s: build the allocator with dt={dt:g}"
+                )
         self.controller = controller
         self.allocator = allocator
         self.schedule = plant if isinstance(plant, PlantSchedule) else ConstantPlant(plant)
