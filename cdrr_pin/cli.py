@@ -7,18 +7,44 @@ radians.
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from collections.abc import Callable, Sequence
+from types import ModuleType
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cdrr_pin.errors import CdrrError
+from cdrr_pin.errors import CdrrError, MissingExtra
 
 if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
 
 Handler = Callable[[argparse.Namespace], int]
+
+COMMAND_MODULES: tuple[str, ...] = (
+    "cdrr_pin.scenario.cli",  # run, reproduce
+    "cdrr_pin.sweep.cli",  # sweep
+)
+"""Modules that add subcommands, each through a ``register(sub)`` function (``demo`` and
+``cables`` are defined here). To add a command, write ``register`` in its own module and append
+the module here. The modules are imported when the parser is built, and an ImportError is not
+caught: a command that needs an optional extra imports it in its handler and reports a missing
+one with :class:`~cdrr_pin.errors.MissingExtra` (see :func:`require_extra`)."""
+
+
+def require_extra(module: str, extra: str, purpose: str) -> ModuleType:
+    """Import an optional dependency, or raise a :class:`MissingExtra` naming the extra.
+
+    Args:
+        module: The module to import (e.g. ``"distributed"``).
+        extra: The cdrr-pin extra that installs it (e.g. ``"dask"``).
+        purpose: What needs it, for the message (e.g. ``"--scheduler"``).
+    """
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise MissingExtra(module, extra, purpose) from exc
 
 
 def _fmt(a: np.ndarray, digits: int = 4) -> str:
@@ -125,17 +151,9 @@ def _build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("cables", help="cable lengths, A(q), null space and closure margin")
     robot_args(p)
     p.set_defaults(handler=_cmd_cables)
-    _register_later_commands(sub)
+    for module in COMMAND_MODULES:
+        importlib.import_module(module).register(sub)
     return parser
-
-
-def _register_later_commands(sub: argparse._SubParsersAction) -> None:
-    """Commands whose modules sit on top of the simulation (imported lazily)."""
-    try:
-        from cdrr_pin.scenario.cli import register
-    except ImportError:
-        return
-    register(sub)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

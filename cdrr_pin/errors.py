@@ -9,6 +9,10 @@ that code written against the built-ins keeps working.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 
 def _rebuild(cls: type[CdrrError], args: tuple[object, ...], state: dict[str, object]) -> CdrrError:
@@ -16,6 +20,13 @@ def _rebuild(cls: type[CdrrError], args: tuple[object, ...], state: dict[str, ob
     err.args = args
     err.__dict__.update(state)
     return err
+
+
+def _frozen(values: ArrayLike) -> NDArray[np.float64]:
+    """A read-only float64 copy (data an exception carries must not change afterwards)."""
+    arr = np.array(values, dtype=np.float64)
+    arr.setflags(write=False)
+    return arr
 
 
 class CdrrError(Exception):
@@ -121,11 +132,28 @@ class AllocationError(CdrrError, RuntimeError):
 
 
 class InfeasibleTorque(AllocationError):
-    """No tensions within the bounds produce the commanded joint torque."""
+    """No tensions within the bounds produce the commanded joint torque.
 
-    def __init__(self, message: str, wrench_error: float) -> None:
-        self.wrench_error = wrench_error
-        super().__init__(message)
+    Attributes:
+        tau: The commanded joint torque τ [N·m].
+        tensions: The closest bounded tensions found [N].
+        residual: ‖A F − τ‖ of those tensions [N·m] (also as ``wrench_error``).
+    """
+
+    def __init__(self, tau: ArrayLike, tensions: ArrayLike, residual: float) -> None:
+        self.tau = _frozen(tau)
+        self.tensions = _frozen(tensions)
+        self.residual = float(residual)
+        super().__init__(
+            f"no tensions within the bounds give tau={self.tau.tolist()} N·m; the closest "
+            f"bounded tensions {self.tensions.tolist()} N miss it by {self.residual:.3g} N·m. "
+            "Widen the bounds or change the command."
+        )
+
+    @property
+    def wrench_error(self) -> float:
+        """The residual ‖A F − τ‖ [N·m] (the name the allocators' results use)."""
+        return self.residual
 
 
 class UnsupportedRedundancy(AllocationError, ValueError):
@@ -152,18 +180,61 @@ class SimulationError(CdrrError, RuntimeError):
 
 
 class UnstableTimeStep(SimulationError, ValueError):
-    """The time step is too large for the controller's gains."""
+    """The time step is too large for the closed loop: its sampled linearisation is unstable.
+
+    Attributes:
+        dt: The time step refused [s].
+        dt_max: Largest stable step of the linearised closed loop [s].
+        spectral_radius: Spectral radius of the sampled closed loop at ``dt`` (≥ 1).
+        controller: The controller's description.
+    """
+
+    def __init__(
+        self, dt: float, dt_max: float, spectral_radius: float, controller: str = "the controller"
+    ) -> None:
+        self.dt = float(dt)
+        self.dt_max = float(dt_max)
+        self.spectral_radius = float(spectral_radius)
+        self.controller = controller
+        rho = self.spectral_radius
+        shown = f"{rho:.4f}" if abs(rho - 1.0) > 5e-5 else f"{rho:.8f}"
+        head = (
+            f"time step dt = {self.dt:g} s with {controller}: the sampled closed loop (plant "
+            f"and controller, linearised) has spectral radius {shown}"
+        )
+        if self.dt_max > 0.0:
+            limit = f"{self.dt_max:.3g} s"
+            tail = f" (largest stable step {limit}): unstable, use dt < {limit}"
+        else:
+            tail = (
+                ": unstable at every time step (the continuous-time closed loop has a pole "
+                "with a real part >= 0); change the controller's gains, not the step"
+            )
+        super().__init__(head + tail)
 
 
 class SimulationDiverged(SimulationError):
-    """The state became non-finite; the message names the time and the step."""
+    """The state became non-finite; the message names the time and the step.
+
+    Attributes:
+        step: The step whose state diverged.
+        time: Its time [s].
+        partial_path: Where the samples computed so far were saved, if they were.
+        result: The samples computed so far (a ``SimResult``), if the loop kept them.
+    """
 
     def __init__(
-        self, message: str, step: int, time: float, partial_path: str | None = None
+        self,
+        message: str,
+        step: int,
+        time: float,
+        partial_path: str | None = None,
+        result: Any = None,
     ) -> None:
         self.step = step
         self.time = time
         self.partial_path = partial_path
+        self.result = result
         super().__init__(message)
 
 
@@ -179,3 +250,22 @@ class ScenarioError(CdrrError, ValueError):
 
 class OutputError(CdrrError, OSError):
     """Results could not be written where asked."""
+
+
+class MissingExtra(CdrrError, ImportError):
+    """An optional dependency that a command needs is not installed.
+
+    Attributes:
+        module: The module that could not be imported.
+        extra: The cdrr-pin extra that installs it.
+        purpose: What needed it.
+    """
+
+    def __init__(self, module: str, extra: str, purpose: str) -> None:
+        self.module = module
+        self.extra = extra
+        self.purpose = purpose
+        super().__init__(
+            f"{purpose} needs the optional package {module!r}, which is not installed: "
+            f"pip install 'cdrr-pin[{extra}]'"
+        )

@@ -164,6 +164,11 @@ def test_strict_raises_with_the_wrench_error():
     with pytest.raises(InfeasibleTorque, match="miss it by") as info:
         OsqpAllocator(p.lo, p.hi, strict=True).solve(p.A, p.tau)
     assert info.value.wrench_error == pytest.approx(p.wrench_error, rel=1e-7)
+    np.testing.assert_array_equal(info.value.tau, p.tau)  # the error carries its data
+    assert info.value.tensions.shape == p.lo.shape and info.value.residual > 0
+    np.testing.assert_allclose(
+        np.linalg.norm(p.A @ info.value.tensions - p.tau), info.value.residual, rtol=1e-9
+    )
 
 
 @pytest.fixture(scope="module")

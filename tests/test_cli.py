@@ -86,3 +86,26 @@ def test_another_arm_gets_no_default_configuration(capsys, tmp_path):
     hand = paper.hand_position(np.deg2rad([0.0, 90.0, 0.0]))  # closed form, no Pinocchio
     printed = out.split("hand(q) [m] = ")[1].replace("[", "").replace("]", "").split()
     np.testing.assert_allclose([float(x) for x in printed], hand, atol=1e-4)
+
+
+def test_every_subcommand_is_registered_from_cli_py(monkeypatch):
+    """Registration is the list in cli.py; a broken command module is not hidden: its
+    ImportError reaches the caller instead of the command silently disappearing."""
+    import cdrr_pin.cli as cli
+
+    for module in cli.COMMAND_MODULES:
+        assert callable(__import__(module, fromlist=["register"]).register), module
+    monkeypatch.setattr(cli, "COMMAND_MODULES", (*cli.COMMAND_MODULES, "cdrr_pin.no_such_cli"))
+    with pytest.raises(ModuleNotFoundError, match=r"cdrr_pin\.no_such_cli"):
+        main(["demo"])
+
+
+def test_a_missing_extra_names_the_extra_to_install(capsys):
+    from cdrr_pin.cli import require_extra
+    from cdrr_pin.errors import MissingExtra
+
+    assert require_extra("json", "none", "the test") is __import__("json")
+    with pytest.raises(MissingExtra, match=r"pip install 'cdrr-pin\[viz\]'") as info:
+        require_extra("cdrr_pin_no_such_extra", "viz", "cdrr-pin animate")
+    assert info.value.module == "cdrr_pin_no_such_extra" and info.value.extra == "viz"
+    assert "cdrr-pin animate needs the optional package" in str(info.value)

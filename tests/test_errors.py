@@ -99,10 +99,11 @@ def _examples():
         errors.ShapeError("q", (3,), (2,)),
         errors.NonFiniteError("tau", 1),
         errors.CableSetError("c.toml", "missing required field", "c1", "anchor"),
-        errors.InfeasibleTorque("no tensions", 0.5),
+        errors.InfeasibleTorque([1.0, 2.0, 3.0], [1.0, 150.0, 150.0, 1.0], 0.5),
         errors.SimulationDiverged("diverged at step 7", step=7, time=7e-4, partial_path="p"),
         errors.ScenarioError("s.toml", "duration", "expected a number > 0"),
-        errors.UnstableTimeStep("dt too large"),
+        errors.UnstableTimeStep(1e-3, 3.2e-4, 5.2, "PDGravity(kp=90)"),
+        errors.UnstableTimeStep(1e-4, 0.0, 1.01, "PDGravity(kp=-5)"),
         errors.OutputError("cannot write"),
     ]
 
@@ -115,7 +116,28 @@ def test_errors_survive_pickling(error):
     back = pickle.loads(pickle.dumps(error))
     assert type(back) is type(error)
     assert str(back) == str(error)
-    assert back.__dict__ == error.__dict__
+    assert back.__dict__.keys() == error.__dict__.keys()
+    for key, value in error.__dict__.items():
+        np.testing.assert_array_equal(back.__dict__[key], value, err_msg=key)
+
+
+def test_errors_carry_their_data_as_fields():
+    """The data is in constructor fields, and the message is made from them (nothing is
+    attached after the fact)."""
+    e = errors.InfeasibleTorque([1.0, 2.0, 3.0], [1.0, 150.0, 150.0, 1.0], 0.5)
+    np.testing.assert_array_equal(e.tau, [1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(e.tensions, [1.0, 150.0, 150.0, 1.0])
+    assert e.residual == e.wrench_error == 0.5
+    assert "tau=[1.0, 2.0, 3.0]" in str(e) and "miss it by 0.5 N·m" in str(e)
+    with pytest.raises(ValueError, match="read-only"):
+        e.tau[0] = 9.0
+    u = errors.UnstableTimeStep(1e-3, 3.21e-4, 5.2, "PDGravity(kp=90)")
+    assert (u.dt, u.dt_max, u.spectral_radius) == (1e-3, 3.21e-4, 5.2)
+    assert "spectral radius 5.2000" in str(u) and "use dt < 0.000321 s" in str(u)
+    never = errors.UnstableTimeStep(1e-4, 0.0, 1.01)
+    assert "unstable at every time step" in str(never) and "dt < 0" not in str(never)
+    d = errors.SimulationDiverged("diverged", step=3, time=3e-4, result="samples")
+    assert d.result == "samples" and d.partial_path is None
 
 
 @pytest.mark.parametrize("name", ["osqp", "interval", "pinv"])

@@ -20,6 +20,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -464,9 +465,9 @@ def test_hold_and_stage_agree_at_the_default_step(robot, traj) -> None:  # type:
 # --- time step ---------------------------------------------------------------------------------
 
 
-def test_check_time_step_matches_the_design_notes(robot, traj) -> None:  # type: ignore[no-untyped-def]
+def test_check_time_step_matches_the_documented_limit(robot, traj) -> None:  # type: ignore[no-untyped-def]
     check = check_time_step(make_controller("pd_gravity", robot), robot, traj, DEFAULT_DT)
-    # DESIGN §2: 0.5 ms diverges, 0.3 ms is stable (measured dt_max = 0.321 ms)
+    # docs/control.md, "Time step": 0.5 ms diverges, 0.3 ms is stable (dt_max = 0.321 ms)
     assert 3e-4 < check.dt_max < 5e-4
     assert check.spectral_radius < 1.0
     assert 5000 < check.fast_eigenvalue < 7500  # [1/s] "near 6200 s⁻¹"
@@ -521,7 +522,7 @@ def test_divergence_names_step_and_time_and_keeps_the_samples(robot, traj, tmp_p
     assert exc.time == pytest.approx(exc.step * 1e-3, rel=1e-12)
     assert f"step {exc.step} " in str(exc) and f"t = {exc.time:.6g} s" in str(exc)
     assert str(path) in str(exc) and exc.partial_path == str(path)
-    result: SimResult = exc.result  # type: ignore[attr-defined]
+    result: SimResult = exc.result
     assert len(result.t) == exc.step and np.isfinite(result.q).all()
     assert np.abs(result.v[-1]).max() > 10.0 * np.abs(result.v[1]).max()  # it was growing
     loaded = SimResult.load(path)
@@ -640,3 +641,105 @@ def test_a_scenario_hands_its_dt_to_a_rate_limited_allocator(tmp_path) -> None: 
     )
     with pytest.raises(ScenarioError, match=r"'simulation.allocator_options.dt': the allocator's"):
         load_scenario(path)
+
+
+# --- the time-step check linearises the closed loop as it is (plant and controller) -----------
+
+
+def _one_step_map_radius(robot, controller, q0: FloatArray, dt: float) -> float:  # type: ignore[no-untyped-def]
+    """Independent reference: ρ of the Jacobian of the real sampled closed loop x_k → x_{k+1}
+    about a held reference q_d = q0 (τ from the controller at x_k, held; the plant's own ABA
+    integrated by RK4 written out here), by central finite differences."""
+    model, data = robot.model, robot.model.createData()
+    n = q0.size
+    zeros = np.zeros(n)
+
+    def step(x: FloatArray) -> FloatArray:
+        q, v = x[:n], x[n:]
+        tau = controller.torque(0.0, q, v, q0, zeros, zeros)
+
+        def f(qq: FloatArray, vv: FloatArray) -> tuple[FloatArray, FloatArray]:
+            return vv, pin.aba(model, data, qq, vv, tau)
+
+        k1 = f(q, v)
+        k2 = f(q + dt / 2 * k1[0], v + dt / 2 * k1[1])
+        k3 = f(q + dt / 2 * k2[0], v + dt / 2 * k2[1])
+        k4 = f(q + dt * k3[0], v + dt * k3[1])
+        dq = (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]) / 6
+        dv = (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]) / 6
+        return np.concatenate([q + dt * dq, v + dt * dv])
+
+    x0 = np.concatenate([q0, zeros])
+    h = 1e-6
+    jac = np.empty((2 * n, 2 * n))
+    for j in range(2 * n):
+        e = np.zeros(2 * n)
+        e[j] = h
+        jac[:, j] = (step(x0 + e) - step(x0 - e)) / (2 * h)
+    controller.reset()
+    return float(np.abs(np.linalg.eigvals(jac)).max())
+
+
+@pytest.mark.parametrize("kind", ["pd_gravity", "lyapunov"])
+@pytest.mark.parametrize("kp", [1.0, 90.0])
+def test_check_time_step_agrees_with_the_real_sampled_loop(robot, kind, kp) -> None:  # type: ignore[no-untyped-def]
+    """The check's ρ is the spectral radius of the loop as it runs: plant gravity included.
+
+    With K_P = 1 the controller's gravity term cancels the plant's gravity stiffness, so the
+    loop is stable (ρ just below 1: a slow pole near K_P/K_D); a check that left the plant's
+    gravity out saw ρ ≥ 1 and reported a largest stable step of 0 s.
+    """
+    ctl = make_controller(kind, robot, kp=kp, kd=90.0)
+    q0 = np.array(paper.PHI0)
+    hold = Hold.at(q0, 0.01, DEFAULT_DT)
+    check = check_time_step(ctl, robot, hold, DEFAULT_DT)
+    expected = _one_step_map_radius(robot, ctl, q0, DEFAULT_DT)
+    assert check.spectral_radius == pytest.approx(expected, abs=1e-7)
+    assert check.stable and expected < 1.0
+    assert check.continuous_abscissa < 0.0
+    assert 2.5e-4 < check.dt_max < 5e-4  # [s] the fast pole of M⁻¹K_D sets it, not K_P
+
+
+@pytest.mark.parametrize("kind", ["pd_gravity", "lyapunov"])
+def test_small_gains_pass_the_check_and_track(robot, traj, kind) -> None:  # type: ignore[no-untyped-def]
+    """kp = 1 passes the check at the default step (check_dt="raise") and tracks."""
+    ctl = make_controller(kind, robot, kp=1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # not even "close to the limit"
+        sim = Simulation(ctl, interval(robot), traj, robot)
+    assert sim.stability is not None and sim.stability.dt_max > 2 * DEFAULT_DT
+    res = sim.run(0.3)
+    assert np.abs(res.q - res.q_des).max() < 1e-3  # [rad]
+
+
+class PositiveFeedback(Controller):
+    """Gravity compensation plus a spring that pushes away from q_d: unstable for every dt."""
+
+    name = "positive_feedback"
+
+    def __init__(self, robot: cdrr_pin.CableRobot) -> None:
+        self.robot = robot
+
+    def reset(self) -> None:
+        """No state."""
+
+    def torque(self, t, q, v, q_d, v_d, a_d):  # type: ignore[no-untyped-def]
+        return self.robot.gravity(q) + 5.0 * (q - q_d) - 10.0 * v
+
+    def params(self) -> dict[str, object]:
+        return {"name": self.name}
+
+
+def test_a_loop_unstable_at_every_step_says_so(robot) -> None:  # type: ignore[no-untyped-def]
+    hold = Hold.at(np.array(paper.PHI0), 0.01, DEFAULT_DT)
+    ctl = PositiveFeedback(robot)
+    check = check_time_step(ctl, robot, hold, DEFAULT_DT)
+    assert check.continuous_abscissa > 0.0 and check.dt_max == 0.0
+    assert check.spectral_radius == pytest.approx(
+        _one_step_map_radius(robot, ctl, np.array(paper.PHI0), DEFAULT_DT), abs=1e-7
+    )
+    with pytest.raises(UnstableTimeStep, match="unstable at every time step") as info:
+        Simulation(ctl, interval(robot), hold, robot)
+    err = info.value
+    assert err.dt == DEFAULT_DT and err.dt_max == 0.0 and err.spectral_radius > 1.0
+    assert "dt < 0" not in str(err)

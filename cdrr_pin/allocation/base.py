@@ -356,12 +356,7 @@ class Allocator(abc.ABC):
     def _raise_if_strict(self, alloc: Allocation, tau: FloatArray) -> None:
         """With ``strict=True``: an infeasible allocation raises :class:`InfeasibleTorque`."""
         if self.strict and alloc.status is Status.INFEASIBLE:
-            raise InfeasibleTorque(
-                f"no tensions within the bounds give tau={tau.tolist()} N·m; the closest "
-                f"bounded tensions {alloc.tensions.tolist()} N miss it by "
-                f"{alloc.residual:.3g} N·m. Widen the bounds or change the command.",
-                alloc.residual,
-            )
+            raise InfeasibleTorque(tau, alloc.tensions, alloc.residual)
 
     def _compiled_ok(self, A: Any, tau: Any, rec: Any, k: int) -> bool:
         """May ``solve_into`` take a compiled 3×4 path? Checks what the kernels cannot: the

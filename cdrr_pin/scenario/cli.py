@@ -93,8 +93,3 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--duration", type=float, default=None, help="simulate only this long [s]")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.set_defaults(handler=_cmd_run)
-    try:
-        from cdrr_pin.sweep.cli import register as register_sweep
-    except ImportError:
-        return
-    register_sweep(sub)

@@ -150,19 +150,23 @@ class Simulation:
             raise InvalidArgument(f"q0 and v0 must have shape ({n},)")
         self.stability: StabilityCheck | None = None
         if check_dt != "off":
-            self.stability = check_time_step(controller, self.robot, trajectory, self.dt)
-            rho, dt_max = self.stability.spectral_radius, self.stability.dt_max
-            message = (
-                f"time step dt = {self.dt:g} s with {controller!r}: the sampled closed loop "
-                f"has spectral radius {rho:.4f} (largest stable step {dt_max:.3g} s; the "
-                f"fastest pole of M^-1 K_D is {self.stability.fast_eigenvalue:.0f} 1/s)"
-            )
-            if rho >= 1.0:
+            self.stability = check = check_time_step(controller, self.robot, trajectory, self.dt)
+            if not check.stable:
+                error = UnstableTimeStep(
+                    self.dt, check.dt_max, check.spectral_radius, repr(controller)
+                )
                 if check_dt == "raise":
-                    raise UnstableTimeStep(message + f": unstable, use dt < {dt_max:.3g} s")
-                warnings.warn(message + ": UNSTABLE", RuntimeWarning, stacklevel=2)
-            elif self.dt > 0.8 * dt_max:
-                warnings.warn(message + ": close to the limit", RuntimeWarning, stacklevel=2)
+                    raise error
+                warnings.warn(f"{error} (check_dt='warn')", RuntimeWarning, stacklevel=2)
+            elif self.dt > 0.8 * check.dt_max:
+                warnings.warn(
+                    f"time step dt = {self.dt:g} s with {controller!r} is close to the largest "
+                    f"stable step {check.dt_max:.3g} s of the linearised closed loop (spectral "
+                    f"radius {check.spectral_radius:.4f}; the fastest pole of M^-1 K_D is "
+                    f"{check.fast_eigenvalue:.0f} 1/s)",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
 
     # ------------------------------------------------------------------------------------------
     def run(
@@ -180,7 +184,7 @@ class Simulation:
 
         Raises:
             SimulationDiverged: The state became non-finite (or a joint rate exceeded
-                1e6 rad/s); the message names the time and the step, ``exc.result`` holds the
+                1e6 rad/s); the message names the time and the step, its ``result`` field holds the
                 samples computed so far (also saved to ``partial_path`` if given).
         """
         traj = self.trajectory
@@ -304,14 +308,13 @@ class Simulation:
             if partial_path is not None:
                 saved = str(result.save(partial_path))
             where = f"; the {step} samples computed are saved in {saved}" if saved else ""
-            exc = SimulationDiverged(
+            raise SimulationDiverged(
                 f"simulation diverged at step {step} (t = {step * dt:.6g} s): {why}{where}",
                 step=step,
                 time=step * dt,
                 partial_path=saved,
+                result=result,
             )
-            exc.result = result  # type: ignore[attr-defined]
-            raise exc
         return result
 
     def _result(

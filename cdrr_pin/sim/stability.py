@@ -1,4 +1,27 @@
-"""The time-step check: linearised sample-and-hold stability of the closed loop."""
+"""The time-step check: linearised sample-and-hold stability of the closed loop.
+
+The loop holds the commanded torque over each step of length dt (see :mod:`cdrr_pin.sim.loop`).
+Around a sample of the reference (q_d, q̇_d, q̈_d) the closed loop is linearised as it is:
+
+- the plant, q̈ = f(q, q̇, τ) = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q)) (Eq. 31), by Pinocchio's analytic
+  ABA derivatives: ẋ = A x + B τ with x = (δq, δq̇),
+
+  .. math::
+      A = \\begin{bmatrix} 0 & I \\\\ \\partial f/\\partial q & \\partial f/\\partial \\dot q
+      \\end{bmatrix}, \\qquad B = \\begin{bmatrix} 0 \\\\ M^{-1} \\end{bmatrix};
+
+  ∂f/∂q holds the plant's own gravity stiffness −M⁻¹ ∂G/∂q, which a controller's gravity term
+  cancels (so a PD + gravity or Lyapunov controller with a small K_P is stable, not "unstable
+  at every step");
+- the controller, by central finite differences of its torque: δτ = −K δq − D δq̇ with
+  stiffness K = −∂τ/∂q and damping D = −∂τ/∂q̇.
+
+With τ held over the step, the exact zero-order-hold discretisation is
+Φ = e^{A dt}, Γ = ∫₀^dt e^{A s} ds B (one matrix exponential of [[A, B], [0, 0]] dt), and the
+sampled closed loop x_{k+1} = (Φ − Γ [K D]) x_k is stable when its spectral radius ρ < 1.
+The continuous-time closed loop A − B [K D] is the limit dt → 0: when one of its eigenvalues
+has a real part ≥ 0, no step is stable and the gains, not the step, are at fault.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +30,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
+from scipy.linalg import expm
 
 from cdrr_pin._types import FloatArray
 
@@ -15,41 +40,71 @@ if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
     from cdrr_pin.sim.trajectory import Trajectory
 
+DT_SEARCH_MAX = 1.0
+"""Upper end of the search for the largest stable step [s] (a loop stable at 1 s reports 1 s)."""
+
 
 @dataclass(frozen=True)
 class StabilityCheck:
     """Linearised sample-and-hold stability of the closed loop at one time step.
 
-    The controller's torque is linearised by finite differences (stiffness K = −∂τ/∂q,
-    damping D = −∂τ/∂q̇) at the start (and end) of the reference, the plant is the double
-    integrator M q̈ = τ held over the step (exact zero-order-hold discretisation), and the
-    spectral radius of the sampled closed loop decides: ρ < 1 is stable.
+    See the module docstring for the linearisation (plant and controller) and the
+    discretisation.
 
     Attributes:
         dt: The step checked [s].
-        spectral_radius: ρ of the sampled closed loop (worst of the probed times).
-        dt_max: Largest stable step found by bisection [s].
-        fast_eigenvalue: Largest eigenvalue of M⁻¹D [1/s].
+        spectral_radius: ρ of the sampled closed loop at ``dt`` (worst of the probed times).
+        dt_max: Largest stable step found by bisection [s] (worst of the probed times); 0 when
+            no step is stable (see ``continuous_abscissa``).
+        fast_eigenvalue: Largest eigenvalue modulus of M⁻¹D [1/s] (what limits the step).
+        continuous_abscissa: Largest real part of the eigenvalues of the continuous-time
+            closed loop [1/s]; ≥ 0 means unstable for every step.
     """
 
     dt: float
     spectral_radius: float
     dt_max: float
     fast_eigenvalue: float
+    continuous_abscissa: float = -math.inf
+
+    @property
+    def stable(self) -> bool:
+        """True when the sampled closed loop is stable at ``dt`` (ρ < 1)."""
+        return self.spectral_radius < 1.0
+
+
+@dataclass(frozen=True)
+class _Linearisation:
+    a: FloatArray  # (2n, 2n) plant, state (δq, δq̇)
+    b: FloatArray  # (2n, n) plant, input τ
+    gain: FloatArray  # (n, 2n) controller, δτ = −gain x
+    m_inv: FloatArray  # (n, n)
+
+    def spectral_radius(self, dt: float) -> float:
+        n2, n = self.b.shape
+        aug = np.zeros((n2 + n, n2 + n))
+        aug[:n2, :n2] = self.a * dt
+        aug[:n2, n2:] = self.b * dt
+        e = expm(aug)
+        closed = e[:n2, :n2] - e[:n2, n2:] @ self.gain
+        return float(np.abs(np.linalg.eigvals(closed)).max())
+
+    def continuous_abscissa(self) -> float:
+        return float(np.linalg.eigvals(self.a - self.b @ self.gain).real.max())
 
 
 def _linearise(
     controller: Controller,
     robot: CableRobot,
     t: float,
-    q: FloatArray,
-    v: FloatArray,
     q_d: FloatArray,
     v_d: FloatArray,
     a_d: FloatArray,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    n = q.size
+) -> _Linearisation:
+    """The closed loop linearised at the reference sample (q_d, q̇_d, q̈_d) at time t."""
+    n = q_d.size
     h = 1e-7
+    q, v = q_d.copy(), v_d.copy()
     stiff = np.zeros((n, n))
     damp = np.zeros((n, n))
     for j in range(n):
@@ -63,16 +118,31 @@ def _linearise(
             controller.torque(t, q, v + e, q_d, v_d, a_d)
             - controller.torque(t, q, v - e, q_d, v_d, a_d)
         ) / (2 * h)
-    return robot.mass_matrix(q), stiff, damp
+    tau = np.asarray(controller.torque(t, q, v, q_d, v_d, a_d), dtype=np.float64)
+    model = robot.model
+    data = model.createData()
+    ddq_dq, ddq_dv, _ = pin.computeABADerivatives(model, data, q, v, tau)
+    m_inv: FloatArray = np.asarray(np.linalg.inv(robot.mass_matrix(q)), dtype=np.float64)
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = ddq_dq
+    a[n:, n:] = ddq_dv
+    b = np.vstack([np.zeros((n, n)), m_inv])
+    return _Linearisation(a, b, np.hstack([stiff, damp]), m_inv)
 
 
-def _spectral_radius(m_inv: FloatArray, stiff: FloatArray, damp: FloatArray, dt: float) -> float:
-    n = m_inv.shape[0]
-    eye = np.eye(n)
-    phi = np.block([[eye, dt * eye], [np.zeros((n, n)), eye]])
-    gamma = np.vstack([0.5 * dt**2 * m_inv, dt * m_inv])
-    closed = phi - gamma @ np.hstack([stiff, damp])
-    return float(np.abs(np.linalg.eigvals(closed)).max())
+def _largest_stable_step(lin: _Linearisation) -> float:
+    """Bisection on ρ(dt) < 1 over (0, DT_SEARCH_MAX] [s]; 0 if no step tried is stable."""
+    if lin.spectral_radius(DT_SEARCH_MAX) < 1.0:
+        return DT_SEARCH_MAX
+    lo, hi = 0.0, DT_SEARCH_MAX
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if lin.spectral_radius(mid) < 1.0:
+            lo = mid
+        else:
+            hi = mid
+    return lo
 
 
 def check_time_step(
@@ -80,34 +150,34 @@ def check_time_step(
 ) -> StabilityCheck:
     """Linearised stability of the sampled closed loop (see :class:`StabilityCheck`).
 
-    Probes the controller at the first and the last sample of the reference (its gains may
-    change over time, e.g. a shrinking boundary layer) and at the sample where the reference
-    is fastest (‖q̇_d‖ + ‖q̈_d‖: gains that depend on the state, e.g. the compensation's
-    bound δᵀθ), in time order, then resets it.
+    Probes the closed loop at the first and the last sample of the reference (the
+    controller's gains may change over time, e.g. a shrinking boundary layer) and at the
+    sample where the reference is fastest (‖q̇_d‖ + ‖q̈_d‖: gains that depend on the state,
+    e.g. the compensation's bound δᵀθ, and the plant's velocity terms), in time order, then
+    resets the controller.
+
+    Args:
+        controller: The controller (its own model; linearised by finite differences).
+        robot: The plant (linearised by Pinocchio's ABA derivatives).
+        trajectory: The reference.
+        dt: The step to check [s].
     """
     worst = 0.0
     dt_max = math.inf
     fast = 0.0
+    abscissa = -math.inf
     speed = np.linalg.norm(trajectory.v, axis=1) + np.linalg.norm(trajectory.a, axis=1)
     probes = sorted({0, int(np.argmax(speed)), len(trajectory.t) - 1})
     try:
         for k in probes:
             t = float(trajectory.t[k])
             q_d, v_d, a_d = trajectory.q[k], trajectory.v[k], trajectory.a[k]
-            mass, stiff, damp = _linearise(
-                controller, robot, t, q_d.copy(), v_d.copy(), q_d, v_d, a_d
-            )
-            m_inv: FloatArray = np.asarray(np.linalg.inv(mass), dtype=np.float64)
-            fast = max(fast, float(np.abs(np.linalg.eigvals(m_inv @ damp)).max()))
-            worst = max(worst, _spectral_radius(m_inv, stiff, damp, dt))
-            lo, hi = 0.0, 1.0
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                if _spectral_radius(m_inv, stiff, damp, mid) < 1.0:
-                    lo = mid
-                else:
-                    hi = mid
-            dt_max = min(dt_max, lo)
+            lin = _linearise(controller, robot, t, q_d, v_d, a_d)
+            damp = lin.gain[:, q_d.size :]
+            fast = max(fast, float(np.abs(np.linalg.eigvals(lin.m_inv @ damp)).max()))
+            worst = max(worst, lin.spectral_radius(dt))
+            abscissa = max(abscissa, lin.continuous_abscissa())
+            dt_max = min(dt_max, _largest_stable_step(lin))
     finally:
         controller.reset()
-    return StabilityCheck(dt, worst, dt_max, fast)
+    return StabilityCheck(dt, worst, dt_max, fast, abscissa)
