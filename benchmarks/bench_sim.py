@@ -1,6 +1,6 @@
 """Benchmark of the simulation loop: the paper's scenario per controller and allocator.
 
-The paper's scenario (DESIGN §2): the planned Eq. 37 hand motion, the plant's masses ×1.1 in
+The paper's scenario (docs/choices.md): the planned Eq. 37 hand motion, the plant's masses ×1.1 in
 [2, 3) s, Ω = 6·(1, 1, 1, 1) cos(t/2) N in [8, 9) s, dt = 0.1 ms, RK4, held cable geometry.
 For every controller × allocator it prints the median wall time per step of
 ``Simulation.run`` (the whole call: loop, result arrays, hand positions), the spread of the

@@ -113,7 +113,7 @@ def test_kinematics_is_one_consistent_pass(paper_robot):
 
 
 def test_paper_structure_matrix_at_phi0_matches_design_notes(paper_robot):
-    # DESIGN.md §2 lists A(phi0) and xi(phi0) for this geometry (computed there independently).
+    # docs/cables.md lists A(phi0) and xi(phi0) (computed by a prototype, before this code).
     expected = np.array(
         [
             [0.0027, 0.1217, -0.0460, -0.0605],
@@ -345,15 +345,15 @@ def test_closure_margin_along_the_planned_paper_motion(paper_robot):
         peak = max(peak, result.tensions.max())
     assert min(margins) >= 0.05, min(margins)
     assert shortest >= 0.2, shortest
-    assert peak <= 20.0, peak  # DESIGN.md §2 reports 12.6 N for this geometry with F ≥ 1 N
+    assert peak <= 20.0, peak  # docs/cables.md: 12.5 N for this geometry with F ≥ 1 N
 
 
 @pytest.mark.parametrize(
     ("f_min", "peak", "integral"), [(0.0, 12.1, 727.0), (1.0, 12.6, 1087.0), (5.0, 25.5, 7054.0)]
 )
-def test_readme_cable_table(paper_robot, f_min, peak, integral):
-    """The README's cable table, against the figures DESIGN.md §2 gives for this geometry
-    (computed there independently of this code; rounded as printed)."""
+def test_docs_cable_table(paper_robot, f_min, peak, integral):
+    """docs/cables.md's cable table, against the figures a prototype gave for this geometry
+    before this code existed (rounded as printed)."""
     from cdrr_pin.allocation import LambdaIntervalAllocator
     from cdrr_pin.planning import paper_hand_path, plan
     from cdrr_pin.sim import trapezoid

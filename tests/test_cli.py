@@ -44,7 +44,8 @@ def test_demo_prints_the_closed_form_values(capsys):
 def test_cables_prints_closure_and_null_space(capsys):
     assert main(["cables"]) == 0
     out = capsys.readouterr().out
-    assert "wrench-closed: margin 0.1734" in out  # DESIGN.md §2: xi ∝ (0.909, 0.190, 0.328, 0.173)
+    # docs/cables.md: xi ∝ (0.909, 0.190, 0.328, 0.173)
+    assert "wrench-closed: margin 0.1734" in out
     xi = cdrr_pin.load_robot()
     from cdrr_pin.cables import wrench_closure
 

@@ -75,7 +75,7 @@ def test_hand_position_and_jacobian(paper_robot):
 
 
 def test_values_at_phi0_match_the_design_notes(paper_robot):
-    # DESIGN.md §1 gives these (computed there from the convention, independently of this code).
+    # docs/model.md gives these (computed from the convention before this code existed).
     np.testing.assert_allclose(
         paper_robot.hand_position(paper.PHI0), [0.528, 0.025, -0.144], atol=1e-3
     )

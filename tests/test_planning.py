@@ -213,7 +213,7 @@ def test_paper_motion_inside_table_ii_and_on_path(
     traj = plans[f"paper-{mode}"]
     assert traj.t[0] == 0.0 and traj.t[-1] == pytest.approx(DUR)
     assert ((traj.q > LOWER) & (traj.q < UPPER)).all()
-    # The limits never come closer than ~27° (DESIGN.md §2), so L_A stays 0 along the motion.
+    # The limits never come closer than ~27° (docs/planning.md), so L_A stays 0 along the motion.
     assert np.degrees(traj.min_limit_distance).min() > 26.0
     # Hand from the closed form at the planned q (every 10th sample).
     hands = closed_form_hands(traj.q[::10])

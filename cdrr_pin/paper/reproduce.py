@@ -2,7 +2,7 @@
 
 Every number in the "ours" columns is computed by the run; the paper's numbers come from
 :mod:`cdrr_pin.paper.constants` and are labelled as the paper's. The direction of each comparison is
-whatever the simulation gives (see the README for why it differs from the paper).
+whatever the simulation gives (see docs/reproduction.md for why it differs from the paper).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Parameters of the JLA planner (Eqs. 16-25), with the reasons for their defaults.
 
-The paper gives none of b0, ρ_i, L_E, L_S (DESIGN.md §2). Units: the cost of Eq. 16 is made
+The paper gives none of b0, ρ_i, L_E, L_S (docs/planning.md). Units: the cost of Eq. 16 is made
 dimensionless with L_E in [1/m²] (hand velocities in m/s) and L_A, L_S in [1/rad²] (joint
 velocities in rad/s); only their ratios matter.
 

@@ -7,7 +7,7 @@ shape (k,) gives (k, 3)), in the world (base) frame of the robot, [m], [m/s], [m
 Frame of Eq. 37 (kept here, and only here)
 ------------------------------------------
 Eq. 37 prints a path of ±0.1 m without saying in which frame. Read relative to the shoulder it
-is unreachable within Table II (DESIGN.md §2). We adopt the reading that is consistent with
+is unreachable within Table II (docs/planning.md). We adopt the reading that is consistent with
 Eq. 25, which uses only *increments* of X: Eq. 37 is a displacement, with its axes along the
 shoulder frame {0} (x forward, y left, z up), about the hand position at the initial
 configuration phi0:
