@@ -11,7 +11,7 @@ from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from multiprocessing import get_context
-from typing import Any, TextIO, cast
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -156,7 +156,7 @@ def simulate(
     sim = Simulation(
         build_controller(s, case.controller, robot),
         build_allocator(s, robot, allocator or case.allocator),
-        cast(Any, traj),
+        traj,
         build_plant(s, robot, case.uncertainty),
         build_disturbance(s) if case.disturbance else NoDisturbance(),
         dt=s.dt,
