@@ -179,3 +179,11 @@ class ScenarioError(CdrrError, ValueError):
 
 class OutputError(CdrrError, OSError):
     """Results could not be written where asked."""
+
+
+# --- optional dependencies (issue 17: MuJoCo import) -----------------------------------------
+
+
+class MissingDependency(CdrrError, ImportError):
+    """An optional package that the requested feature needs is not installed; the message gives
+    the ``pip install`` line."""

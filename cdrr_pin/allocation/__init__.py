@@ -23,10 +23,15 @@ from typing import Any
 from numpy.typing import ArrayLike
 
 from cdrr_pin.allocation.base import FEASIBILITY_TOL, Allocation, Allocator, Status
+from cdrr_pin.allocation.closed_form import ClosedFormAllocator, ImprovedClosedFormAllocator
+from cdrr_pin.allocation.dykstra import DykstraAllocator
 from cdrr_pin.allocation.exact import certify, dual_newton, least_wrench_error
 from cdrr_pin.allocation.interval import BatchAllocation, LambdaIntervalAllocator, solve_batch
+from cdrr_pin.allocation.mujoco_ import TendonProblem, from_mujoco
 from cdrr_pin.allocation.osqp_ import OsqpAllocator
 from cdrr_pin.allocation.pinv import PseudoInverseAllocator
+from cdrr_pin.allocation.polygon import FeasiblePolygonAllocator
+from cdrr_pin.allocation.puncture import PunctureAllocator
 from cdrr_pin.allocation.qpsolvers_ import QpsolversAllocator, installed_backends
 from cdrr_pin.errors import InvalidArgument
 
@@ -35,6 +40,17 @@ DEFAULT_ALLOCATOR = "osqp"
 
 ALLOCATOR_NAMES = ("osqp", "interval", "pinv", "qpsolvers:<backend>")
 """Names accepted by :func:`make_allocator`."""
+
+# --- issue 17: the literature's tension-distribution methods (merge into the registry) -------
+LITERATURE_ALLOCATORS: dict[str, type[Allocator]] = {
+    "closed-form": ClosedFormAllocator,
+    "improved-closed-form": ImprovedClosedFormAllocator,
+    "puncture": PunctureAllocator,
+    "polygon": FeasiblePolygonAllocator,
+    "dykstra": DykstraAllocator,
+}
+"""Registry names of the literature baselines, accepted by :func:`make_allocator` too."""
+# --- end of issue 17 -------------------------------------------------------------------------
 
 
 def make_allocator(name: str, f_min: ArrayLike, f_max: ArrayLike, **options: Any) -> Allocator:
@@ -58,12 +74,15 @@ def make_allocator(name: str, f_min: ArrayLike, f_max: ArrayLike, **options: Any
         cls = LambdaIntervalAllocator
     elif key == "pinv":
         cls = PseudoInverseAllocator
+    elif key in LITERATURE_ALLOCATORS:  # issue 17
+        cls = LITERATURE_ALLOCATORS[key]
     elif key.startswith("qpsolvers:") and key.split(":", 1)[1]:
         options = {**options, "solver": key.split(":", 1)[1]}
         cls = QpsolversAllocator
     else:
         raise InvalidArgument(
-            f"unknown allocator {name!r}; valid names: {', '.join(ALLOCATOR_NAMES)} "
+            f"unknown allocator {name!r}; valid names: "
+            f"{', '.join((*ALLOCATOR_NAMES, *LITERATURE_ALLOCATORS))} "
             f"(installed qpsolvers backends: {', '.join(installed_backends())})"
         )
     try:
@@ -76,16 +95,24 @@ __all__ = [
     "ALLOCATOR_NAMES",
     "DEFAULT_ALLOCATOR",
     "FEASIBILITY_TOL",
+    "LITERATURE_ALLOCATORS",
     "Allocation",
     "Allocator",
     "BatchAllocation",
+    "ClosedFormAllocator",
+    "DykstraAllocator",
+    "FeasiblePolygonAllocator",
+    "ImprovedClosedFormAllocator",
     "LambdaIntervalAllocator",
     "OsqpAllocator",
     "PseudoInverseAllocator",
+    "PunctureAllocator",
     "QpsolversAllocator",
     "Status",
+    "TendonProblem",
     "certify",
     "dual_newton",
+    "from_mujoco",
     "installed_backends",
     "least_wrench_error",
     "make_allocator",

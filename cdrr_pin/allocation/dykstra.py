@@ -1,0 +1,155 @@
+"""Dykstra's alternating projections between the torque's affine set and the tension box.
+
+References: R. L. Dykstra, "An algorithm for restricted least squares regression", J. Amer.
+Statist. Assoc. 78, 1983, pp. 837-842; J. P. Boyle, R. L. Dykstra, "A method for finding
+projections onto the intersection of convex sets in Hilbert spaces", Lecture Notes in
+Statistics 37, 1986, pp. 28-47. Used for cable-force distribution in cdpyr and WireX as a
+simple iterative baseline.
+
+The problem's optimum is the projection of the reference c onto the intersection of two
+convex sets, in the metric of W: the affine set S = {F : A F = τ} and the box
+B = {lo ≤ F ≤ hi}. Each projection alone is closed-form,
+
+.. math::
+
+    P_S(x) = x - H^{-1} A^T (A H^{-1} A^T)^+ (A x - \\tau), \\qquad
+    P_B(x) = \\mathrm{clip}(x, lo, hi),
+
+(H = WᵀW diagonal, so the box projection is a clip in that metric too), and Dykstra's
+iteration with its two correction terms p, q converges to the projection onto S ∩ B itself
+(plain alternating projections only reach some point of it):
+
+.. math::
+
+    y_k = P_S(x_{k-1} + p_{k-1}),\\; p_k = x_{k-1} + p_{k-1} - y_k,\\;
+    x_k = P_B(y_k + q_{k-1}),\\; q_k = y_k + q_{k-1} - x_k .
+
+Convergence is linear, at a rate set by the angle between S and the active faces of B, so it
+can take many iterations. x_k is always within the bounds; the iteration stops when
+‖A x_k − τ‖ ≤ tol·(1 + ‖τ‖) and the last step of (x, p, q) is at most tol·(1 + ‖x‖₁) in the
+1-norm (x alone can rest on a face of the box for many iterations while p and q still move, and
+a small residual alone would stop at a point of S ∩ B that is not yet the projection).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from cdrr_pin.allocation.base import (
+    FEASIBILITY_TOL,
+    Allocation,
+    Allocator,
+    FloatArray,
+    Status,
+    make_allocation,
+)
+from cdrr_pin.errors import InvalidArgument
+
+
+class DykstraAllocator(Allocator):
+    """Dykstra's alternating projections onto {A F = τ} and the bounds.
+
+    The limit is the exact optimum of the problem of :class:`Allocator` (minimum-norm, or
+    nearest to ``reference`` in the metric of ``weights``); the answer after finitely many
+    iterations is within the bounds and gives τ to the chosen tolerance. Continuous along a
+    smooth motion (the limit is the QP optimum, a continuous function of A and τ), up to the
+    tolerance.
+
+    Status:
+
+    - ``"optimal"``: ‖A F − τ‖ ≤ tol·(1 + ‖τ‖) and within 1e-9·(1 + ‖τ‖), the check of
+      :attr:`~cdrr_pin.allocation.Allocation.ok` (optimality itself is only approached: the
+      benchmark reports the gap to the exact optimum);
+    - ``"inaccurate"``: the tolerance was met but it is looser than that check;
+    - ``"infeasible"``: the method found no admissible tensions: the iteration cap was reached
+      (``iterations == max_iter``; when the two sets do not meet the iterates never converge,
+      so an infeasible torque always costs ``max_iter`` iterations). As for the other
+      literature methods this is the method's failure, not a proof that no tensions exist.
+
+    References: R. L. Dykstra, J. Amer. Statist. Assoc. 78, 1983, pp. 837-842; J. P. Boyle and
+    R. L. Dykstra, Lecture Notes in Statistics 37, 1986, pp. 28-47.
+
+    Args:
+        f_min: Lower tension bounds [N], scalar or per cable.
+        f_max: Upper tension bounds [N], scalar or per cable (may be ``inf``).
+        max_iter: Iteration cap (≥ 1).
+        tol: Stop when ‖A F − τ‖ ≤ tol·(1 + ‖τ‖) and the last step is below tol (relative,
+            see above) (> 0).
+        weights: Diagonal of W (the projection's metric); default 1.
+        reference: The point projected: ``None`` (0: minimum-norm tensions), ``"mid"``,
+            ``"previous"`` or an array of tensions [N], as in :class:`Allocator`.
+        max_rate: Tension-rate limit [N/s] (narrows the box).
+        dt: Time between two calls [s]; required with ``max_rate``.
+        strict: Raise :class:`~cdrr_pin.errors.InfeasibleTorque` on ``"infeasible"``.
+
+    Raises:
+        InvalidArgument: Bad bounds, ``max_iter`` < 1 or ``tol`` not > 0.
+    """
+
+    name = "dykstra"
+
+    def __init__(
+        self,
+        f_min: ArrayLike,
+        f_max: ArrayLike,
+        *,
+        max_iter: int = 5000,
+        tol: float = 1e-10,
+        weights: ArrayLike | None = None,
+        reference: str | ArrayLike | None = None,
+        max_rate: float | None = None,
+        dt: float | None = None,
+        strict: bool = False,
+    ) -> None:
+        super().__init__(
+            f_min,
+            f_max,
+            weights=weights,
+            reference=reference,
+            max_rate=max_rate,
+            dt=dt,
+            strict=strict,
+        )
+        if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
+            raise InvalidArgument(f"max_iter must be an integer >= 1, got {max_iter!r}")
+        if (
+            isinstance(tol, bool)
+            or not isinstance(tol, int | float)
+            or not (math.isfinite(tol) and tol > 0)
+        ):
+            raise InvalidArgument(f"tol must be a finite number > 0, got {tol!r}")
+        self.max_iter = max_iter
+        self.tol = float(tol)
+
+    def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
+        lo, hi = self._box()
+        hinv = 1.0 / self._h
+        AH = A * hinv  # A H⁻¹
+        K = AH.T @ np.linalg.pinv(AH @ A.T)  # H⁻¹Aᵀ(A H⁻¹ Aᵀ)⁺, so P_S(x) = x − K (A x − τ)
+        tau_norm = math.sqrt(float(tau @ tau))
+        atol = self.tol * (1.0 + tau_norm)
+        x = np.array(self._target(), dtype=np.float64)  # the point projected (not clipped)
+        p = np.zeros_like(x)
+        q = np.zeros_like(x)
+        status = Status.INFEASIBLE
+        it = 0
+        for it in range(1, self.max_iter + 1):  # noqa: B007 - the count is reported
+            z = x + p
+            y = z - K @ (A @ z - tau)
+            p_new = z - y
+            w = y + q
+            x_new = np.minimum(np.maximum(w, lo), hi)
+            q_new = w - x_new
+            r = A @ x_new - tau
+            res = math.sqrt(float(r @ r))
+            # the state is (x, p, q): x alone can rest for many iterations while p, q move
+            d = np.abs(x_new - x).sum() + np.abs(p_new - p).sum() + np.abs(q_new - q).sum()
+            x, p, q = x_new, p_new, q_new
+            if res <= atol and d <= self.tol * (1.0 + np.abs(x).sum()):
+                ok = res <= FEASIBILITY_TOL * (1.0 + tau_norm)
+                status = Status.OPTIMAL if ok else Status.INACCURATE
+                break
+        return make_allocation(A, tau, x, lo, hi, status, self.name, t0, it)
