@@ -136,5 +136,5 @@ def test_errors_name_the_problem():
     model = mujoco.MjModel.from_xml_string(MJCF)
     with pytest.raises(InvalidArgument, match="data does not belong to model"):
         from_mujoco(model, mujoco.MjData(no_tendon))
-    with pytest.raises(InvalidArgument, match="mujoco.MjModel"):
+    with pytest.raises(InvalidArgument, match=r"mujoco\.MjModel"):
         from_mujoco("model.xml", None)

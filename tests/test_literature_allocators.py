@@ -113,7 +113,7 @@ def test_polygon_hand_worked_trapezoid():
 
 def brute_force_vertices(A, tau, lo, hi):
     """Every admissible F with A F = τ and two cables at a bound (m = n + 2), by direct solve."""
-    n, m = A.shape
+    m = A.shape[1]
     out = []
     for i, j in itertools.combinations(range(m), 2):
         for bi, bj in itertools.product((lo, hi), repeat=2):
