@@ -121,7 +121,38 @@ def settle(
     return make_allocation(A, tau, F, lo, hi, status, method, t0, iterations)
 
 
-class ClosedFormAllocator(Allocator):
+class MidRangeAllocator(Allocator):
+    """Base of the methods built on the mid-range f_m = (f_min + f_max)/2 (finite f_max).
+
+    They take the bounds, the rate limit and ``strict`` of :class:`Allocator`, but no weights
+    or reference: their criterion is their own.
+
+    Args:
+        f_min: Lower tension bounds [N], scalar or per cable.
+        f_max: Upper tension bounds [N], scalar or per cable; finite.
+        max_rate: Tension-rate limit [N/s]; the box of a call, and its mid-range, are then
+            narrowed around the previous tensions.
+        dt: Time between two calls [s]; required with ``max_rate``.
+        strict: Raise :class:`~cdrr_pin.errors.InfeasibleTorque` when the method fails.
+
+    Raises:
+        InvalidArgument: Bad bounds, or an infinite f_max.
+    """
+
+    def __init__(
+        self,
+        f_min: ArrayLike,
+        f_max: ArrayLike,
+        *,
+        max_rate: float | None = None,
+        dt: float | None = None,
+        strict: bool = False,
+    ) -> None:
+        super().__init__(f_min, f_max, max_rate=max_rate, dt=dt, strict=strict)
+        require_finite_upper(type(self).__name__, self.f_max)
+
+
+class ClosedFormAllocator(MidRangeAllocator):
     """Pott's closed-form force distribution: F = f_m + A⁺(τ − A f_m), f_m the mid-range.
 
     Reference: A. Pott, T. Bruckmann, L. Mikelsons, "Closed-form force distribution for
@@ -147,24 +178,12 @@ class ClosedFormAllocator(Allocator):
 
     name = "closed-form"
 
-    def __init__(
-        self,
-        f_min: ArrayLike,
-        f_max: ArrayLike,
-        *,
-        max_rate: float | None = None,
-        dt: float | None = None,
-        strict: bool = False,
-    ) -> None:
-        super().__init__(f_min, f_max, max_rate=max_rate, dt=dt, strict=strict)
-        require_finite_upper(type(self).__name__, self.f_max)
-
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
         lo, hi = self._box()
         return settle(A, tau, closed_form(A, tau, lo, hi), lo, hi, self.name, t0)
 
 
-class ImprovedClosedFormAllocator(Allocator):
+class ImprovedClosedFormAllocator(MidRangeAllocator):
     """Pott's improved closed form: the worst-violating cable pinned at its bound, repeated.
 
     Reference: A. Pott, "An improved force distribution algorithm for over-constrained
@@ -192,18 +211,6 @@ class ImprovedClosedFormAllocator(Allocator):
     """
 
     name = "improved-closed-form"
-
-    def __init__(
-        self,
-        f_min: ArrayLike,
-        f_max: ArrayLike,
-        *,
-        max_rate: float | None = None,
-        dt: float | None = None,
-        strict: bool = False,
-    ) -> None:
-        super().__init__(f_min, f_max, max_rate=max_rate, dt=dt, strict=strict)
-        require_finite_upper(type(self).__name__, self.f_max)
 
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
         lo, hi = self._box()

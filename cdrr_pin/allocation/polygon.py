@@ -36,8 +36,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cdrr_pin.allocation.base import Allocation, Allocator, FloatArray
-from cdrr_pin.allocation.closed_form import require_finite_upper, settle
+from cdrr_pin.allocation.base import Allocation, FloatArray
+from cdrr_pin.allocation.closed_form import MidRangeAllocator, settle
 from cdrr_pin.errors import InvalidArgument, UnsupportedRedundancy
 
 OBJECTIVES = ("centroid", "min_norm")
@@ -139,7 +139,7 @@ def closest_point(P: FloatArray, target: FloatArray) -> FloatArray:
     return C[int(np.argmin(d2))].copy()
 
 
-class FeasiblePolygonAllocator(Allocator):
+class FeasiblePolygonAllocator(MidRangeAllocator):
     """Two redundant cables: the feasible polygon in the null space, its centroid or its
     minimum-norm point.
 
@@ -183,7 +183,6 @@ class FeasiblePolygonAllocator(Allocator):
         strict: bool = False,
     ) -> None:
         super().__init__(f_min, f_max, max_rate=max_rate, dt=dt, strict=strict)
-        require_finite_upper(type(self).__name__, self.f_max)
         if objective not in OBJECTIVES:
             raise InvalidArgument(
                 f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}"

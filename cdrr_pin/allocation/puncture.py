@@ -22,12 +22,11 @@ form it builds on.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike
 
-from cdrr_pin.allocation.base import FEASIBILITY_TOL, Allocation, Allocator, FloatArray
+from cdrr_pin.allocation.base import FEASIBILITY_TOL, Allocation, FloatArray
 from cdrr_pin.allocation.closed_form import (
+    MidRangeAllocator,
     min_norm_correction,
-    require_finite_upper,
     settle,
     violation,
 )
@@ -51,7 +50,7 @@ def puncture_parameter(Fp: FloatArray, d: FloatArray, lo: FloatArray, hi: FloatA
     return min(s, 1.0)
 
 
-class PunctureAllocator(Allocator):
+class PunctureAllocator(MidRangeAllocator):
     """Puncture method: where the segment from A⁺τ to Pott's closed form enters the box.
 
     Reference: K. Müller, C. Reichert, T. Bruckmann, "Analysis of a real-time capable cable
@@ -76,18 +75,6 @@ class PunctureAllocator(Allocator):
     """
 
     name = "puncture"
-
-    def __init__(
-        self,
-        f_min: ArrayLike,
-        f_max: ArrayLike,
-        *,
-        max_rate: float | None = None,
-        dt: float | None = None,
-        strict: bool = False,
-    ) -> None:
-        super().__init__(f_min, f_max, max_rate=max_rate, dt=dt, strict=strict)
-        require_finite_upper(type(self).__name__, self.f_max)
 
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
         lo, hi = self._box()
