@@ -438,8 +438,9 @@ def figures(
         ax.set_title(title)
         for i in range(G.shape[0]):
             for j in range(G.shape[1]):
-                txt = "n/a" if not np.isfinite(G[i, j]) else fmt_cell(G[i, j])
-                ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="w")
+                ok = np.isfinite(G[i, j])
+                txt = fmt_cell(G[i, j]) if ok else "n/a"
+                ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="w" if ok else "k")
         return im
 
     ref_med = {fn: table[fn][REFERENCE]["median_us"] for fn in fnames}  # type: ignore[index]

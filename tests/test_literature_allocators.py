@@ -386,3 +386,16 @@ def test_qpsolvers_backends_as_baselines(backend, paper_robot):
             np.testing.assert_allclose(alloc.tensions, exact, atol=1e-2)
     far = a.solve(A, tau * 1e3)
     assert far.status == "infeasible" and far.residual > 1.0
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1e200, 0.0])
+def test_extreme_structure_matrices_give_finite_answers(scale):
+    """Huge, tiny or zero entries: no exception from deep inside numpy, no NaN; a zero A with
+    a non-zero τ cannot be allocated."""
+    A = scale * np.random.default_rng(10).normal(size=(3, 5))
+    for a in _all(1.0, 150.0, 2):
+        alloc = a.solve(A, np.ones(3))
+        assert np.isfinite(alloc.tensions).all(), a.name
+        assert (alloc.tensions >= 1.0).all() and (alloc.tensions <= 150.0).all()
+        if scale == 0.0:
+            assert alloc.status == "infeasible"

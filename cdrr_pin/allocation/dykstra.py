@@ -126,9 +126,16 @@ class DykstraAllocator(Allocator):
 
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
         lo, hi = self._box()
-        hinv = 1.0 / self._h
-        AH = A * hinv  # A H⁻¹
-        K = AH.T @ np.linalg.pinv(AH @ A.T)  # H⁻¹Aᵀ(A H⁻¹ Aᵀ)⁺, so P_S(x) = x − K (A x − τ)
+        # P_S(x) = x − K (A x − τ) with K = H⁻¹Aᵀ(A H⁻¹ Aᵀ)⁺ = H^{-1/2} B⁺, B = A H^{-1/2}:
+        # the SVD of B, not of A H⁻¹ Aᵀ, so that huge or tiny entries do not overflow
+        rs = 1.0 / np.sqrt(self._h)
+        try:
+            K = rs[:, None] * np.linalg.pinv(A * rs)
+        except np.linalg.LinAlgError:  # SVD did not converge: no projection, no answer
+            K = np.full((A.shape[1], A.shape[0]), np.nan)
+        if not np.isfinite(K).all():
+            x = np.minimum(np.maximum(self._target(), lo), hi)
+            return make_allocation(A, tau, x, lo, hi, Status.INFEASIBLE, self.name, t0, 0)
         tau_norm = math.sqrt(float(tau @ tau))
         atol = self.tol * (1.0 + tau_norm)
         x = np.array(self._target(), dtype=np.float64)  # the point projected (not clipped)
