@@ -399,3 +399,22 @@ def test_extreme_structure_matrices_give_finite_answers(scale):
         assert (alloc.tensions >= 1.0).all() and (alloc.tensions <= 150.0).all()
         if scale == 0.0:
             assert alloc.status == "infeasible"
+
+
+def test_rate_limit_narrows_the_box_of_every_method():
+    """With max_rate·dt = 0.5 N the second answer stays within 0.5 N of the first (or the
+    method reports that it could not)."""
+    A = np.array([[1.0, 1.0, -1.0, 0.5]])
+    for a in (
+        ClosedFormAllocator(0.0, 10.0, max_rate=0.5, dt=1.0),
+        ImprovedClosedFormAllocator(0.0, 10.0, max_rate=0.5, dt=1.0),
+        PunctureAllocator(0.0, 10.0, max_rate=0.5, dt=1.0),
+        DykstraAllocator(0.0, 10.0, max_rate=0.5, dt=1.0),
+    ):
+        first = a.solve(A, np.array([3.0])).tensions
+        second = a.solve(A, np.array([6.0]))
+        assert np.abs(second.tensions - first).max() <= 0.5 + 1e-12, a.name
+        if second.status == "optimal":
+            assert second.ok
+        jump = a.solve(A, np.array([30.0]))  # needs far more than 0.5 N per cable
+        assert jump.status == "infeasible", a.name
