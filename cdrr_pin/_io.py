@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
+import shutil
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -38,7 +40,9 @@ def atomic_write(
     """
     out = Path(path)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+        fd, tmp = tempfile.mkstemp(
+            prefix=f".{out.name}.{os.getpid()}-", suffix=".tmp", dir=out.parent
+        )
     except OSError as exc:
         raise OutputError(f"cannot write {out}: {exc.strerror or exc}") from None
     try:
@@ -82,3 +86,56 @@ def write_json(path: str | os.PathLike[str], data: Any, durable: bool = False) -
     """Write ``data`` as strict JSON (NaN → null), atomically."""
     text = json.dumps(json_safe(data), indent=2, default=str, allow_nan=False)
     return atomic_write_text(path, text, durable)
+
+
+#: What an interrupted or killed run can leave: temporary files of :func:`atomic_write`
+#: (``.NAME.PID-XXXX.tmp``) and staging directories (``.staging-PID-XXXX``).
+_LEFTOVER = re.compile(
+    r"^\.(?:staging-(?:(?P<spid>\d+)-)?.*|.+\.(?P<tpid>\d+)-[^.]*\.tmp|.+\.tmp)$"
+)
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # exists, owned by someone else
+        return True
+    return True
+
+
+def staging_dir(parent: str | os.PathLike[str]) -> Path:
+    """A new hidden staging directory in ``parent`` whose name carries this process id."""
+    return Path(tempfile.mkdtemp(prefix=f".staging-{os.getpid()}-", dir=parent))
+
+
+def remove_leftovers(directory: str | os.PathLike[str]) -> list[Path]:
+    """Remove what killed runs left in ``directory``: temporary files and staging directories
+    whose process is gone (a live process's are kept). Returns what was removed."""
+    d = Path(directory)
+    removed: list[Path] = []
+    try:
+        entries = list(d.iterdir())
+    except OSError:
+        return removed
+    for p in entries:
+        m = _LEFTOVER.match(p.name)
+        if m is None:
+            continue
+        pid = m.group("spid") or m.group("tpid")
+        if pid is not None and _alive(int(pid)):
+            continue
+        try:
+            if p.is_dir() and p.name.startswith(".staging-"):
+                shutil.rmtree(p)
+            elif p.is_file():
+                p.unlink()
+            else:
+                continue
+        except OSError:
+            continue
+        removed.append(p)
+    return removed

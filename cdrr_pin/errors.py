@@ -179,3 +179,65 @@ class ScenarioError(CdrrError, ValueError):
 
 class OutputError(CdrrError, OSError):
     """Results could not be written where asked."""
+
+
+# --- robustness: sizes, joints, saved results, workers, whole-scenario checks ----------------
+
+
+class ResultFileError(ModelFileError):
+    """A saved result (.npz) is missing, unreadable or not a cdrr-pin result."""
+
+
+class UnsupportedJoint(CdrrError, ValueError):
+    """A joint the pipeline cannot handle (nq ≠ nv: continuous, spherical, free-flyer...)."""
+
+    def __init__(self, source: object, joint: str, kind: str, nq: int, nv: int) -> None:
+        self.source = str(source)
+        self.joint = joint
+        self.kind = kind
+        self.nq = nq
+        self.nv = nv
+        super().__init__(
+            f"{self.source}: joint {joint!r} ({kind}) has {nq} configuration and {nv} velocity "
+            "variables; cdrr-pin plans and integrates joint angles as plain vectors, so every "
+            "joint must have nq = nv (revolute or prismatic with limits): make it a revolute "
+            "joint with <limit lower=... upper=...>, or lock it (load_robot(..., joints=[...]) "
+            "keeps only the joints you name)"
+        )
+
+
+class SizeError(InvalidArgument):
+    """A run or sweep too large to run; the message gives the size it would need."""
+
+    def __init__(self, what: str, needed: str, limit: str, change: str) -> None:
+        self.what = what
+        self.needed = needed
+        self.limit = limit
+        self.change = change
+        super().__init__(f"{what}: would need {needed}, more than {limit}; {change}")
+
+
+class WorkerDied(CdrrError, RuntimeError):
+    """A worker process ended while it was running a task."""
+
+    def __init__(self, pid: int, returncode: int | None, task: str) -> None:
+        self.pid = pid
+        self.returncode = returncode
+        self.task = task
+        super().__init__(
+            f"worker process {pid} ended (exit code {returncode}) while running {task}; "
+            "was it killed, or out of memory?"
+        )
+
+
+class ScenarioCheckFailed(ScenarioError):
+    """Checks of every case before the first one starts found problems (all listed)."""
+
+    def __init__(self, source: object, problems: list[str]) -> None:
+        self.problems = list(problems)
+        super().__init__(
+            source,
+            "cases",
+            f"{len(self.problems)} problem(s) found before running any case:\n  "
+            + "\n  ".join(self.problems),
+        )

@@ -317,10 +317,10 @@ def test_dask_cluster_gives_the_local_pool_records(small, local_run, tmp_path):
         with make_executor(None, cluster.scheduler_address) as ex:
             assert isinstance(ex, DaskExecutor) and ex.slots == 2
             stream = io.StringIO()
-            bar = SweepProgress(small.total, 0, stream=stream, label="small")
+            bar = SweepProgress(small.total, 0, stream=stream, label="small", enabled=True)
             outcome = run_sweep(small, tmp_path, ex, progress=bar)
     assert outcome.complete
-    assert "dask tcp://127.0.0.1" in stream.getvalue() and "8/8 (100.0%)" in stream.getvalue()
+    assert "dask tcp://127.0.0.1" in stream.getvalue() and "8/8 cases" in stream.getvalue()
     dask_records = list(ResultStore(tmp_path, small).records())
     assert comparable(dask_records) == comparable(local_records)  # bit-identical floats
     pids = {r["timing"]["pid"] for r in dask_records}
@@ -439,15 +439,20 @@ def test_cli_on_a_finished_sweep_prints_the_summary(local_run, tmp_path, capsys)
     assert (tmp_path / "out" / "metrics_vs_disturbance_amplitude.png").stat().st_size > 0
 
 
-def test_progress_prints_a_line_per_step_when_not_a_terminal():
-    stream = io.StringIO()
-    bar = SweepProgress(40, already=0, stream=stream, label="t", step=0.25)
+def test_progress_is_quiet_when_not_a_terminal_and_counts_on_one():
+    quiet = io.StringIO()
+    bar = SweepProgress(40, already=0, stream=quiet, label="t", duration=0.5)
     for _ in range(40):
         bar.update({"status": "ok", "simulated": 0.5})
-    lines = stream.getvalue().splitlines()
-    assert len(lines) == 4
-    assert lines[-1].startswith("t [") and "40/40 (100.0%)" in lines[-1]
-    assert "sim s/s" in lines[-1] and "runs/s" in lines[-1]
+    bar.close()
+    assert quiet.getvalue() == ""
+    shown = io.StringIO()
+    bar = SweepProgress(40, already=10, stream=shown, label="t", duration=0.5, enabled=True)
+    for i in range(30):
+        bar.update({"status": "ok" if i else "failed", "simulated": 0.5})
+    bar.close()
+    last = shown.getvalue().split("\r")[-1]
+    assert "40/40 cases, 1 failed" in last and "15.0/15.0 sim s" in last and "100%" in last
 
 
 def test_executor_arguments_are_checked():

@@ -9,27 +9,34 @@ from cdrr_pin._io import write_json
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from cdrr_pin.executor import interruptible, make_executor
     from cdrr_pin.scenario.reproduce import QUICK_DURATION, reproduce
 
     duration = (
         args.duration if args.duration is not None else (QUICK_DURATION if args.quick else None)
     )
-    reproduce(
-        out=args.out,
-        allocator=args.allocator,
-        duration=duration,
-        sensitivity=args.sensitivity or args.all,
-        baselines=args.baselines or args.all,
-        figures=not args.no_figures,
-        workers=args.workers,
-    )
+    with interruptible(), make_executor(args.workers, args.scheduler) as executor:
+        reproduce(
+            out=args.out,
+            allocator=args.allocator,
+            duration=duration,
+            sensitivity=args.sensitivity or args.all,
+            baselines=args.baselines or args.all,
+            figures=not args.no_figures,
+            workers=args.workers,
+            executor=executor,
+        )
     return 0
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    import sys
+
+    from cdrr_pin._io import remove_leftovers
+    from cdrr_pin.executor import interruptible, make_executor
     from cdrr_pin.scenario.config import load_scenario
     from cdrr_pin.scenario.reproduce import check_output_dir
-    from cdrr_pin.scenario.runner import Progress, metrics_table, run_cases
+    from cdrr_pin.scenario.runner import metrics_table, run_cases
 
     s = load_scenario(args.scenario)
     names = args.case or [c.name for c in s.cases]
@@ -37,15 +44,18 @@ def _cmd_run(args: argparse.Namespace) -> int:
         s.case(n)  # unknown names fail before anything runs
     out = Path(args.out)
     check_output_dir(out)
-    results = run_cases(
-        s,
-        names,
-        out_dir=str(out),
-        allocator=args.allocator,
-        duration=args.duration,
-        workers=args.workers,
-        progress=Progress(names, label=s.name),
-    )
+    for p in remove_leftovers(out):
+        print(f"removed {p}, left by an interrupted run", file=sys.stderr)
+    with interruptible(), make_executor(args.workers, args.scheduler) as executor:
+        results = run_cases(
+            s,
+            names,
+            out_dir=str(out),
+            allocator=args.allocator,
+            duration=args.duration,
+            progress=True,
+            executor=executor,
+        )
     metrics = {
         n: {**r.metrics, "npz": Path(r.npz).name if r.npz else None} for n, r in results.items()
     }
@@ -53,6 +63,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(metrics_table(results))
     print(f"\nwrote {out}/metrics.json and one .npz per simulated case")
     return 0
+
+
+def _executor_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the cases on an existing Dask cluster, e.g. tcp://HOST:8786 "
+        "(pip install 'cdrr-pin[dask]')",
+    )
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -83,7 +104,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--all", action="store_true", help="--sensitivity and --baselines")
     p.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
-    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    _executor_args(p)
     p.set_defaults(handler=_cmd_reproduce)
 
     p = sub.add_parser("run", help="run the cases of a scenario file")
@@ -92,7 +113,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--case", action="append", default=None, help="run only this case (repeatable)")
     p.add_argument("--allocator", default=None, help="override the scenario's allocator")
     p.add_argument("--duration", type=float, default=None, help="simulate only this long [s]")
-    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    _executor_args(p)
     p.set_defaults(handler=_cmd_run)
     try:
         from cdrr_pin.sweep.cli import register as register_sweep

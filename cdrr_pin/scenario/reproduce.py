@@ -16,15 +16,19 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from cdrr_pin import paper
-from cdrr_pin._io import atomic_write_text, write_json
+from cdrr_pin._io import atomic_write_text, remove_leftovers, staging_dir, write_json
 from cdrr_pin.control import defaults
 from cdrr_pin.errors import OutputError
+from cdrr_pin.progress import RunProgress
 from cdrr_pin.scenario.config import Scenario, load_paper_scenario
-from cdrr_pin.scenario.runner import Progress, Task, metrics_table, run_tasks
+from cdrr_pin.scenario.runner import Task, case_durations, metrics_table, run_tasks
 from cdrr_pin.sim.result import SimResult
+
+if TYPE_CHECKING:
+    from cdrr_pin.executor import Executor
 
 #: The paper's cases (Section numbers) and the runs they need.
 PAPER_CASES = (
@@ -383,6 +387,7 @@ def reproduce(
     scenario: Scenario | None = None,
     log: Callable[[str], None] = print,
     show_progress: bool = True,
+    executor: Executor | None = None,
 ) -> dict[str, Any]:
     """Run the paper's study and write ``metrics.json``, one ``.npz`` per case, ``tables.txt``
     and the figures into ``out``.
@@ -396,6 +401,9 @@ def reproduce(
         figures: Write the PNG figures.
         workers: Processes (default: all cores).
         scenario: Default: the shipped paper scenario.
+        log: Where the report lines go.
+        show_progress: Show the progress bar (on a terminal).
+        executor: Where the cases run (default: ``workers`` local processes).
 
     Returns:
         ``{"metrics": ..., "tables": str, "sensitivity": str | None, "conclusions": ...}``.
@@ -406,6 +414,8 @@ def reproduce(
     s = scenario or load_paper_scenario()
     out_dir = Path(out)
     check_output_dir(out_dir)
+    for p in remove_leftovers(out_dir):
+        log(f"removed {p}, left by an interrupted run")
     started = time.perf_counter()
     case_names = PAPER_CASES + (BASELINE_CASES if baselines else ())
     distinct = []
@@ -435,13 +445,19 @@ def reproduce(
         + (f" + {len(variants)} sensitivity runs" if variants else "")
         + ", "
         f"dt = {s.dt:g} s, {s.integrator}, allocator {alloc_name}, "
-        f"{duration if duration else s.duration:g} s each, {workers or os.cpu_count()} workers"
+        f"{duration if duration else s.duration:g} s each, "
+        + (executor.describe() if executor else f"{workers or os.cpu_count()} workers")
     )
-    progress = Progress([t.key for t in tasks], label="simulating") if show_progress else None
-    staging = Path(tempfile.mkdtemp(prefix=".staging-", dir=out_dir))
+    progress = RunProgress("simulating", case_durations(tasks, duration)) if show_progress else None
+    staging = staging_dir(out_dir)
     try:
         done = run_tasks(
-            tasks, out_dir=str(staging), duration=duration, workers=workers, progress=progress
+            tasks,
+            out_dir=str(staging),
+            duration=duration,
+            workers=workers,
+            progress=progress,
+            executor=executor,
         )
         metrics: dict[str, dict[str, Any]] = {}
         for name in case_names:

@@ -1,17 +1,13 @@
-"""Build a scenario's objects and run its cases (one process per case, in parallel)."""
+"""Build a scenario's objects, check every case, and run them on an executor (in parallel)."""
 
 from __future__ import annotations
 
 import math
 import os
-import queue as queue_mod
-import sys
 import time
 from collections.abc import Callable, Iterable, Mapping
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
-from multiprocessing import get_context
-from typing import Any, TextIO, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -24,6 +20,7 @@ from cdrr_pin.planning import (
     paper_hand_path,
     plan,
 )
+from cdrr_pin.progress import RunProgress
 from cdrr_pin.scenario.config import CaseSpec, Scenario
 from cdrr_pin.sim import (
     ConstantPlant,
@@ -37,6 +34,9 @@ from cdrr_pin.sim import (
 )
 from cdrr_pin.sim.loop import warm_up
 from cdrr_pin.sim.result import STATUS_NAMES
+
+if TYPE_CHECKING:
+    from cdrr_pin.executor import Executor
 
 
 def build_robot(s: Scenario) -> CableRobot:
@@ -144,6 +144,7 @@ def simulate(
     """Run one case of a scenario and return its :class:`SimResult`."""
     case = s.resolved(case)
     robot = build_robot(s) if robot is None else robot
+    check_size(s, robot, duration)
     traj = build_trajectory(s, robot) if trajectory is None else trajectory
     sim = Simulation(
         build_controller(s, case.controller, robot),
@@ -180,84 +181,122 @@ def case_metrics(s: Scenario, result: SimResult) -> dict[str, Any]:
     return m
 
 
-# --- parallel execution ---------------------------------------------------------------------
+# --- checks before anything runs -------------------------------------------------------------
+
+#: Floats recorded per simulated step, besides n·(joint arrays) and m·(cable arrays): the
+#: time, status, margin, residual and plant index (see :class:`~cdrr_pin.sim.SimResult`).
+_TRAJECTORY_ARRAYS = 4  # q_d, v_d, a_d and the hand path, sampled at dt by the planner
 
 
-def _worker(
-    s: Scenario,
-    name: str,
-    key: str,
-    allocator: str | None,
-    duration: float | None,
-    out_dir: str | None,
-    q: Any,
-    keep: bool,
-) -> CaseResult:
-    started = time.perf_counter()
-    last = [-1.0]
+def check_size(s: Scenario, robot: CableRobot, duration: float | None = None) -> None:
+    """Refuse a run whose arrays cannot fit in memory, before planning or simulating it.
 
-    def progress(frac: float) -> None:
-        if q is not None and frac - last[0] >= 0.01:
-            last[0] = frac
-            q.put((key, frac))
+    Raises:
+        SizeError: The steps of ``duration`` (default: the scenario's) at the scenario's dt
+            would need more memory than this machine has (the message gives both and what to
+            change).
+        InvalidArgument: ``duration`` is not a finite number > 0 within the scenario's.
+    """
+    from cdrr_pin.errors import InvalidArgument
+    from cdrr_pin.sim.result import check_record_size
 
-    spec = s.case(name)
-    result = simulate(s, spec, allocator=allocator, duration=duration, progress=progress)
-    path = None
-    if out_dir is not None:
-        path = str(result.save(os.path.join(out_dir, f"{key}.npz")))
-    metrics = case_metrics(s, result)
-    return CaseResult(
-        key, spec, metrics, path, time.perf_counter() - started, result if keep else None
+    if duration is not None:
+        if (
+            isinstance(duration, bool)
+            or not isinstance(duration, int | float)
+            or not math.isfinite(duration)
+            or duration <= 0.0
+        ):
+            raise InvalidArgument(
+                f"--duration must be a finite number of seconds > 0, got {duration!r}"
+            )
+        if duration > s.duration:
+            raise InvalidArgument(
+                f"--duration {duration:g} s is longer than the scenario's duration "
+                f"{s.duration:g} s ({s.source}): give at most {s.duration:g} s"
+            )
+    seconds = s.duration  # the plan covers the whole scenario, whatever is simulated
+    check_record_size(
+        seconds / s.dt,
+        robot.nq,
+        robot.ncables,
+        extra_per_step=_TRAJECTORY_ARRAYS * max(robot.nq, 3),
+        what=f"{s.source}: duration {seconds:g} s at dt = {s.dt:g} s",
     )
 
 
-class Progress:
-    """A one-line progress display on a terminal, or a line per finished case otherwise."""
+def check_cases(
+    checks: Iterable[tuple[Scenario, str, str | None]], duration: float | None = None
+) -> None:
+    """Check every case before the first one starts; report all the problems at once.
 
-    def __init__(
-        self, names: Iterable[str], stream: TextIO | None = None, label: str = "running"
-    ) -> None:
-        self.fractions = dict.fromkeys(names, 0.0)
-        self.stream = stream if stream is not None else sys.stderr
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.label = label
-        self.started = time.perf_counter()
-        self.done: list[str] = []
+    For each (scenario, case, allocator): the robot, the initial state, the size of the run,
+    the controller and the allocator are built, the reference is planned (once per scenario),
+    the loop's time-step check is run (the one :class:`~cdrr_pin.sim.Simulation` runs) and the
+    allocation at t = 0 (the controller's first torque at q0, A(q0)) must be feasible.
 
-    def update(self, name: str, frac: float) -> None:
-        self.fractions[name] = max(self.fractions.get(name, 0.0), frac)
-        if self.tty:
-            self._draw()
+    Raises:
+        ScenarioCheckFailed: Any problem, all of them listed (case, what, what to change).
+    """
+    import warnings
 
-    def finish(self, name: str, note: str = "") -> None:
-        self.fractions[name] = 1.0
-        self.done.append(name)
-        if self.tty:
-            self._draw()
-        else:
-            print(
-                f"[{len(self.done)}/{len(self.fractions)}] {name} done {note}",
-                file=self.stream,
-                flush=True,
-            )
+    from cdrr_pin.errors import CdrrError, ScenarioCheckFailed
 
-    def _draw(self) -> None:
-        total = sum(self.fractions.values()) / max(len(self.fractions), 1)
-        width = 30
-        bar = "#" * round(total * width)
-        elapsed = time.perf_counter() - self.started
-        line = (
-            f"\r{self.label} [{bar:<{width}}] {100 * total:5.1f}% "
-            f"{len(self.done)}/{len(self.fractions)} cases, {elapsed:5.1f} s"
-        )
-        self.stream.write(line)
-        self.stream.flush()
+    problems: list[str] = []
+    plans: dict[tuple[Any, ...], JointTrajectory] = {}
+    source = None
+    for s, name, allocator in checks:
+        source = source or s.source
+        label = f"case {name!r}" + (f" ({s.source})" if s.source != source else "")
+        try:
+            case = s.resolved(s.case(name))
+            robot = build_robot(s)
+            q0 = initial_configuration(s, robot)
+            check_size(s, robot, duration)
+            plant = build_plant(s, robot, case.uncertainty)
+            if case.disturbance:
+                d = s.disturbance
+                build_disturbance(s).values(np.array([d.start]), robot.ncables)
+            controller = build_controller(s, case.controller, robot)
+            alloc = build_allocator(s, robot, allocator or case.allocator)
+            key: tuple[Any, ...] = (s.urdf, s.cables, s.hand_frame, s.joints, s.q0)
+            key = (*key, s.path, s.planner, s.jla, s.duration, s.dt)
+            if key not in plans:
+                plans[key] = build_trajectory(s, robot)
+            traj = plans[key]
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # the run itself warns
+                Simulation(
+                    controller,
+                    alloc,
+                    cast(Any, traj),
+                    plant,
+                    dt=s.dt,
+                    integrator=s.integrator,
+                    cable_update=s.cable_update,
+                    q0=q0,
+                )
+            # compiled here once, the kernels load from numba's cache in the workers
+            warm_up(controller, alloc, robot, q0)
+            v0 = np.zeros(robot.nv)
+            tau = controller.torque(0.0, q0, v0, traj.q[0], traj.v[0], traj.a[0])
+            first = alloc.solve(robot.structure_matrix(q0), tau)
+            controller.reset()
+            alloc.reset()
+            if not first.ok:
+                problems.append(
+                    f"{label}: the allocation at t = 0 is {first.status} (residual "
+                    f"{first.residual:.3g} N m for tau = {np.round(tau, 4).tolist()} N m at "
+                    "q0): no tensions within the cables' bounds give the first torque; "
+                    "check q0, the gains, the cable layout or f_min/f_max"
+                )
+        except CdrrError as exc:
+            problems.append(f"{label}: {exc}")
+    if problems:
+        raise ScenarioCheckFailed(source or "<scenario>", problems)
 
-    def close(self) -> None:
-        if self.tty:
-            self.stream.write("\n")
-            self.stream.flush()
+
+# --- parallel execution ---------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -271,62 +310,113 @@ class Task:
     save: bool = True
 
 
+@dataclass(frozen=True)
+class _Job:
+    """What a worker needs for one task (picklable)."""
+
+    task: Task
+    duration: float | None
+    keep: bool
+
+    @property
+    def key(self) -> str:
+        return self.task.key
+
+
+def _run_job(job: _Job) -> CaseResult:
+    """Simulate one task (in a worker); the result travels back when it is saved or kept."""
+    from cdrr_pin.executor import report
+
+    started = time.perf_counter()
+    last = [-1.0]
+    key = job.task.key
+
+    def progress(frac: float) -> None:
+        if frac - last[0] >= 0.01 or frac >= 1.0:
+            last[0] = frac
+            report((key, frac))
+
+    t = job.task
+    spec = t.scenario.case(t.case)
+    result = simulate(
+        t.scenario, spec, allocator=t.allocator, duration=job.duration, progress=progress
+    )
+    metrics = case_metrics(t.scenario, result)
+    wall = time.perf_counter() - started
+    return CaseResult(key, spec, metrics, None, wall, result if (t.save or job.keep) else None)
+
+
 def run_tasks(
     tasks: list[Task],
     out_dir: str | None = None,
     duration: float | None = None,
     workers: int | None = None,
-    progress: Progress | None = None,
+    progress: RunProgress | None = None,
     keep_results: bool = False,
+    executor: Executor | None = None,
 ) -> dict[str, CaseResult]:
-    """Run simulations in parallel (``workers`` processes, default all cores).
+    """Run simulations on ``executor`` (default: ``workers`` local processes, all cores).
 
-    Each worker plans its scenario's reference and runs one case; the .npz of a task with
-    ``save`` is written atomically into ``out_dir`` (as ``KEY.npz``) when ``out_dir`` is given.
+    Every task is checked first (:func:`check_cases`: nothing starts if any fails). The .npz
+    of a task with ``save`` is written atomically into ``out_dir`` (as ``KEY.npz``) by this
+    process when ``out_dir`` is given, so a Dask cluster needs no shared file system.
+    An interruption (KeyboardInterrupt) stops the workers at once and is re-raised.
     """
-    checked: set[tuple[int, str, str | None]] = set()
+    from cdrr_pin.executor import LocalExecutor
+
+    seen: set[tuple[int, str, str | None]] = set()
+    checks = []
     for t in tasks:
-        key = (id(t.scenario), t.case, t.allocator)
-        if key not in checked:
-            checked.add(key)
-            preflight(t.scenario, t.scenario.case(t.case), t.allocator)
-    workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
+        k = (id(t.scenario), t.case, t.allocator)
+        if k not in seen:
+            seen.add(k)
+            checks.append((t.scenario, t.case, t.allocator))
+    check_cases(checks, duration)
+    own = executor is None
+    ex: Executor = (
+        LocalExecutor(max(1, min(workers or os.cpu_count() or 1, len(tasks))))
+        if executor is None
+        else executor
+    )
     results: dict[str, CaseResult] = {}
-    ctx = get_context("spawn")
-    with ctx.Manager() as manager:
-        q = manager.Queue() if progress is not None else None
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            futures: dict[Future[CaseResult], Task] = {
-                pool.submit(
-                    _worker,
-                    t.scenario,
-                    t.case,
-                    t.key,
-                    t.allocator,
-                    duration,
-                    out_dir if t.save else None,
-                    q,
-                    keep_results,
-                ): t
-                for t in tasks
-            }
-            pending = set(futures)
-            try:
-                while pending:
-                    finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                    _drain(q, progress)
-                    for fut in finished:
-                        res = fut.result()
-                        results[futures[fut].key] = res
-                        if progress is not None:
-                            progress.finish(futures[fut].key, f"({res.wall_time:.1f} s)")
-            except BaseException:
-                for fut in pending:
-                    fut.cancel()
-                raise
-    if progress is not None:
-        progress.close()
+    try:
+        handles = {ex.submit(_run_job, _Job(t, duration, keep_results)): t for t in tasks}
+        pending = set(handles)
+        while pending:
+            finished, pending = ex.wait(pending, timeout=0.2)
+            for key, frac in ex.drain():
+                if progress is not None:
+                    progress.update(key, frac)
+            for h in finished:
+                t = handles[h]
+                res = ex.result(h)
+                npz = None
+                if out_dir is not None and t.save and res.result is not None:
+                    npz = str(res.result.save(os.path.join(out_dir, f"{t.key}.npz")))
+                results[t.key] = CaseResult(
+                    res.name,
+                    res.spec,
+                    res.metrics,
+                    npz,
+                    res.wall_time,
+                    res.result if keep_results else None,
+                )
+                if progress is not None:
+                    progress.finish(t.key)
+    except BaseException:
+        ex.abandon()
+        raise
+    finally:
+        if own:
+            ex.close()
+        if progress is not None:
+            progress.close()
     return results
+
+
+def case_durations(tasks: Iterable[Task], duration: float | None = None) -> dict[str, float]:
+    """Simulated time of each task [s] (for :class:`~cdrr_pin.progress.RunProgress`)."""
+    return {t.key: duration if duration else t.scenario.duration for t in tasks}
 
 
 def run_cases(
@@ -336,25 +426,28 @@ def run_cases(
     allocator: str | None = None,
     duration: float | None = None,
     workers: int | None = None,
-    progress: Progress | None = None,
+    progress: RunProgress | bool | None = None,
     keep_results: bool = False,
+    executor: Executor | None = None,
 ) -> dict[str, CaseResult]:
     """Run the distinct cases among ``names`` in parallel and return them by name; a case with
-    ``same_as`` gets the result of its target (one simulation for both)."""
+    ``same_as`` gets the result of its target (one simulation for both).
+
+    ``progress=True``: the default display (a bar on a terminal) labelled with the scenario.
+    """
     names = list(names)
     distinct: list[str] = []
     for n in names:
         simulated = s.resolved(s.case(n)).name
         if simulated not in distinct:
             distinct.append(simulated)
-    results = run_tasks(
-        [Task(n, s, n, allocator) for n in distinct],
-        out_dir,
-        duration,
-        workers,
-        progress,
-        keep_results,
+    tasks = [Task(n, s, n, allocator) for n in distinct]
+    bar = (
+        RunProgress(s.name, case_durations(tasks, duration))
+        if progress is True
+        else (progress or None)
     )
+    results = run_tasks(tasks, out_dir, duration, workers, bar, keep_results, executor)
     out: dict[str, CaseResult] = {}
     for n in names:
         spec = s.case(n)
@@ -365,17 +458,6 @@ def run_cases(
             else CaseResult(n, spec, target.metrics, target.npz, target.wall_time, target.result)
         )
     return out
-
-
-def _drain(q: Any, progress: Progress | None) -> None:
-    if q is None or progress is None:
-        return
-    while True:
-        try:
-            name, frac = q.get_nowait()
-        except (queue_mod.Empty, EOFError, OSError):
-            return
-        progress.update(name, frac)
 
 
 def metrics_table(results: Mapping[str, CaseResult]) -> str:

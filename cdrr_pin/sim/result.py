@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import math
 import os
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,6 +39,57 @@ _ARRAYS = (
     "residual",
     "plant_index",
 )
+
+
+#: Floats per simulated step in a result and the loop's working records, per joint, per cable
+#: and fixed (time, status, margin, residual, plant index, hand and its reference), counting
+#: the loop's copies: what a run holds in memory at its peak, with a margin.
+_FLOATS_PER_JOINT = 2 * 7
+_FLOATS_PER_CABLE = 2 * 3
+_FLOATS_FIXED = 2 * 9 + 16  # + the per-step torque arrays' Python object headers
+
+
+def available_memory() -> int:
+    """Memory this process can still use [bytes] (MemAvailable on Linux, else physical)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return 2**62
+
+
+def record_bytes(steps: float, nq: int, ncables: int, extra_per_step: int = 0) -> float:
+    """Memory a run of ``steps`` steps needs at its peak [bytes] (an upper estimate)."""
+    per_step = _FLOATS_PER_JOINT * nq + _FLOATS_PER_CABLE * ncables + _FLOATS_FIXED + extra_per_step
+    return 8.0 * per_step * (steps + 1.0)
+
+
+def check_record_size(
+    steps: float, nq: int, ncables: int, extra_per_step: int = 0, what: str = "the run"
+) -> None:
+    """Refuse a run whose records cannot fit in memory, before any work.
+
+    Raises:
+        SizeError: The estimate of :func:`record_bytes` exceeds :func:`available_memory`;
+            the message gives the steps, the memory it would need and the memory there is.
+    """
+    from cdrr_pin.errors import SizeError
+
+    needed = record_bytes(steps, nq, ncables, extra_per_step)
+    have = available_memory()
+    if not math.isfinite(needed) or needed > have:
+        raise SizeError(
+            what,
+            f"{steps:.3g} steps and about {needed / 1e9:.3g} GB of memory",
+            f"the {have / 1e9:.3g} GB available",
+            "shorten the duration (--duration) or raise the time step (simulation.dt)",
+        )
 
 
 def trapezoid(y: FloatArray, t: FloatArray) -> float:
@@ -153,12 +206,44 @@ class SimResult:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> SimResult:
-        """Read a result written by :meth:`save`."""
-        with np.load(Path(path), allow_pickle=False) as data:
-            kwargs: dict[str, Any] = {name: data[name] for name in _ARRAYS}
-            kwargs["lower_limits"] = data["lower_limits"]
-            kwargs["upper_limits"] = data["upper_limits"]
-            kwargs["meta"] = json.loads(str(data["meta"]))
+        """Read a result written by :meth:`save`.
+
+        Raises:
+            ResultFileError: The file is missing, unreadable, not an .npz archive, or lacks an
+                array of a result (the message names the file and what is wrong).
+        """
+        from cdrr_pin.errors import ResultFileError
+
+        p = Path(path)
+        if not p.is_file():
+            raise ResultFileError(p, "result file not found (check the path)")
+        try:
+            with np.load(p, allow_pickle=False) as data:
+                missing = [
+                    k for k in (*_ARRAYS, "lower_limits", "upper_limits", "meta") if k not in data
+                ]
+                if missing:
+                    raise ResultFileError(
+                        p, f"not a cdrr-pin result: no array {missing[0]!r} in the archive"
+                    )
+                kwargs: dict[str, Any] = {name: data[name] for name in _ARRAYS}
+                kwargs["lower_limits"] = data["lower_limits"]
+                kwargs["upper_limits"] = data["upper_limits"]
+                kwargs["meta"] = json.loads(str(data["meta"]))
+        except ResultFileError:
+            raise
+        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+            raise ResultFileError(
+                p, f"unreadable or corrupt result file ({type(exc).__name__}: {exc})"
+            ) from None
+        if not isinstance(kwargs["meta"], dict):
+            raise ResultFileError(p, "not a cdrr-pin result: its meta is not a JSON object")
+        k = len(kwargs["t"])
+        short = [n for n in _ARRAYS if len(kwargs[n]) != k]
+        if short:
+            raise ResultFileError(
+                p, f"corrupt result: array {short[0]!r} has {len(kwargs[short[0]])} rows, t {k}"
+            )
         return cls(**kwargs)
 
     def truncated(self, steps: int) -> SimResult:

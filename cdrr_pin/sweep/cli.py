@@ -3,33 +3,45 @@
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 from pathlib import Path
-from types import FrameType
 
 
-def _sigterm(signum: int, frame: FrameType | None) -> None:
-    raise KeyboardInterrupt
+def _stored(out: Path) -> int:
+    try:
+        return sum(1 for _ in (out / "runs").glob("*.json"))
+    except OSError:
+        return 0
+
+
+def _interrupted(sweep_total: int, out: Path) -> int:
+    print(
+        f"interrupted: {_stored(out)}/{sweep_total} runs stored; rerun the same command to finish",
+        file=sys.stderr,
+    )
+    return 130
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from cdrr_pin.executor import interruptible, make_executor
     from cdrr_pin.sweep.config import load_sweep
-    from cdrr_pin.sweep.executor import make_executor
     from cdrr_pin.sweep.runner import run_sweep
     from cdrr_pin.sweep.store import ResultStore
     from cdrr_pin.sweep.summary import summary_table, write_summary
 
     sweep = load_sweep(args.sweep)
     out = Path(args.out)
-    previous = signal.signal(signal.SIGTERM, _sigterm)  # SIGTERM stops like Ctrl-C
+    # the same message and rc 130 whenever the interruption comes (start-up, runs, summary)
     try:
-        with make_executor(args.workers, args.scheduler) as executor:
-            outcome = run_sweep(sweep, out, executor, limit=args.limit)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    records = [r for r in ResultStore(out, sweep).records()]
-    summary, paths = write_summary(sweep, records, out, figures=not args.no_figures)
+        with interruptible():
+            with make_executor(args.workers, args.scheduler) as executor:
+                outcome = run_sweep(sweep, out, executor, limit=args.limit)
+            if outcome.interrupted:
+                return _interrupted(sweep.total, out)
+            records = [r for r in ResultStore(out, sweep).records()]
+            summary, paths = write_summary(sweep, records, out, figures=not args.no_figures)
+    except KeyboardInterrupt:
+        return _interrupted(sweep.total, out)
     print(summary_table(summary))
     rate = outcome.simulated / outcome.wall if outcome.wall > 0 else 0.0
     print(
@@ -43,13 +55,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         + f" and {summary['done']} run records "
         f"in {out}/runs/"
     )
-    if outcome.interrupted:
-        print(
-            f"interrupted: {summary['done']}/{summary['total']} runs stored; rerun the same "
-            "command to finish",
-            file=sys.stderr,
-        )
-        return 130
     return 0
 
 

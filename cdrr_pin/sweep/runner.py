@@ -16,17 +16,25 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
+from cdrr_pin.executor import Executor, LocalExecutor
+from cdrr_pin.progress import RunProgress
 from cdrr_pin.sweep.config import Sweep
-from cdrr_pin.sweep.executor import Executor, LocalExecutor
 from cdrr_pin.sweep.samples import sample_parameters
 from cdrr_pin.sweep.store import ResultStore
 from cdrr_pin.sweep.task import SweepTask, run_task, task_key
 
 
-class SweepProgress:
-    """done/total, runs per second and simulated seconds per wall second, on stderr.
+class SweepProgress(RunProgress):
+    """The sweep's display (:class:`~cdrr_pin.progress.RunProgress`): simulated seconds of the
+    runs done, runs done and failed; a bar on a terminal, quiet otherwise.
 
-    Redrawn in place on a terminal; a line every ``step`` (fraction of the total) otherwise.
+    Args:
+        total: Runs of the sweep.
+        already: Runs stored before this call.
+        stream: Default: stderr.
+        label: Shown before the bar.
+        duration: Simulated time of one run [s].
+        enabled: Draw the bar; default: only when ``stream`` is a terminal.
     """
 
     def __init__(
@@ -35,60 +43,37 @@ class SweepProgress:
         already: int,
         stream: TextIO | None = None,
         label: str = "sweep",
-        step: float = 0.05,
+        duration: float = 1.0,
+        enabled: bool | None = None,
     ) -> None:
+        todo = max(total - already, 0)
+        super().__init__(
+            label,
+            {f"#{i}": duration for i in range(todo)},
+            stream=stream,
+            enabled=enabled,
+            already=already,
+            total_cases=total,
+        )
         self.total = total
-        self.done = already
         self.already = already
-        self.failed = 0
-        self.simulated = 0.0
-        self.stream = stream if stream is not None else sys.stderr
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.label = label
-        self.step = step
-        self.started = time.perf_counter()
-        self._next = already / max(total, 1) + step
+        self._next = 0
 
     def start(self, note: str) -> None:
-        """Print the first line: what runs where."""
-        print(
+        """Print the first line: what runs where (also when the bar is off)."""
+        self.write(
             f"{self.label}: {self.total - self.already} of {self.total} runs to do "
-            f"({self.already} already stored); {note}",
-            file=self.stream,
-            flush=True,
+            f"({self.already} already stored); {note}"
         )
 
-    def update(self, record: dict[str, Any]) -> None:
+    def update(self, record: dict[str, Any]) -> None:  # type: ignore[override]
         """Count one stored record."""
-        self.done += 1
-        self.failed += record.get("status") != "ok"
-        self.simulated += float(record.get("simulated", 0.0))
-        frac = self.done / max(self.total, 1)
-        if self.tty:
-            self.stream.write("\r" + self.line())
-            self.stream.flush()
-        elif frac + 1e-12 >= self._next or self.done == self.total:
-            self._next = frac + self.step
-            print(self.line(), file=self.stream, flush=True)
-
-    def line(self) -> str:
-        """The current status line."""
-        elapsed = max(time.perf_counter() - self.started, 1e-9)
-        frac = self.done / max(self.total, 1)
-        width = 30
-        bar = "#" * round(frac * width)
-        new = self.done - self.already
-        return (
-            f"{self.label} [{bar:<{width}}] {self.done}/{self.total} "
-            f"({100 * frac:5.1f}%), {self.failed} failed, {new / elapsed:.2f} runs/s, "
-            f"{self.simulated / elapsed:.2f} sim s/s, {elapsed:.0f} s"
-        )
-
-    def close(self) -> None:
-        """End the in-place line."""
-        if self.tty:
-            self.stream.write("\n")
-            self.stream.flush()
+        key = f"#{self._next}"
+        self._next += 1
+        if key not in self.durations:  # more records than announced: count them anyway
+            self.durations[key] = 0.0
+            self.fractions[key] = 0.0
+        self.finish(key, failed=record.get("status") != "ok")
 
 
 @dataclass
@@ -126,6 +111,7 @@ def _warm_up(sweep: Sweep) -> None:
         build_allocator,
         build_controller,
         build_robot,
+        check_size,
         initial_configuration,
     )
     from cdrr_pin.sim.loop import warm_up
@@ -133,6 +119,7 @@ def _warm_up(sweep: Sweep) -> None:
     s = sweep.base
     robot = build_robot(s)
     q0 = initial_configuration(s, robot)
+    check_size(s.with_changes(duration=sweep.duration), robot)
     for label in sweep.controllers:
         warm_up(
             build_controller(s, label, robot), build_allocator(s, robot, sweep.allocator), robot, q0
@@ -182,6 +169,8 @@ def run_sweep(
     """
     started = time.perf_counter()
     store = ResultStore(out, sweep)
+    for line in store.report():
+        print(f"{sweep.name}: {line}", file=sys.stderr, flush=True)
     done = store.done()
     keys = {task_key(i, c) for i in range(sweep.samples) for c in sweep.controllers}
     todo = pending_tasks(sweep, done)
@@ -193,7 +182,7 @@ def run_sweep(
     if isinstance(progress, SweepProgress):
         bar = progress
     elif progress:
-        bar = SweepProgress(sweep.total, outcome.skipped, label=sweep.name)
+        bar = SweepProgress(sweep.total, outcome.skipped, label=sweep.name, duration=sweep.duration)
     else:
         bar = None
     if not todo:
@@ -204,6 +193,7 @@ def run_sweep(
                 file=bar.stream,
                 flush=True,
             )
+            bar.close()
         outcome.wall = time.perf_counter() - started
         return outcome
     _warm_up(sweep)
@@ -239,17 +229,19 @@ def run_sweep(
             outcome.interrupted = True
             if bar is not None:
                 bar.close()
+            if running:
                 print(
                     f"interrupted: finishing the {len(running)} running run(s) (interrupt "
                     "again to abandon them)",
-                    file=bar.stream,
+                    file=sys.stderr,
                     flush=True,
                 )
             while running:
                 finished, _ = ex.wait(list(running), timeout=poll)
                 store_done(finished, running)
     except KeyboardInterrupt:
-        ex.cancel(list(running))
+        outcome.interrupted = True
+        ex.abandon()
     finally:
         if own:
             ex.close()

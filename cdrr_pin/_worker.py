@@ -1,0 +1,111 @@
+"""The worker process of :class:`cdrr_pin.executor.LocalExecutor` (``python -m cdrr_pin._worker``).
+
+Protocol: frames of an 8-byte little-endian length and a pickle, on two pipes the parent passes
+by file descriptor (the worker's stdout and stderr stay the parent's, for warnings). The first
+frame from the parent is ``{"path": sys.path}``; then each frame is ``(fn, arg)`` and the answer
+is ``("ok", value)`` or ``("error", exception)``, preceded by any number of
+``("progress", item)`` frames that ``fn`` sent through :func:`cdrr_pin.executor.report`. End of
+input: the worker exits.
+
+The worker is started in its own session, so a Ctrl-C typed at the terminal (sent to the
+foreground process group) never reaches it: the parent alone decides what an interruption
+means. It asks the kernel to kill it when the parent dies (Linux ``PR_SET_PDEATHSIG``) and also
+watches its parent id, so it never outlives the parent, even a parent killed by SIGKILL.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import struct
+import sys
+import threading
+import time
+from typing import IO, Any
+
+_HEADER = struct.Struct("<Q")
+
+
+def send_frame(stream: IO[bytes], obj: Any) -> None:
+    """Write one frame (length, pickle) and flush."""
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    stream.write(_HEADER.pack(len(data)) + data)
+    stream.flush()
+
+
+def recv_frame(stream: IO[bytes]) -> Any:
+    """Read one frame; EOFError at the end of the stream (or a truncated frame)."""
+    head = stream.read(_HEADER.size)
+    if len(head) < _HEADER.size:
+        raise EOFError("end of stream")
+    (size,) = _HEADER.unpack(head)
+    data = stream.read(size)
+    if len(data) < size:
+        raise EOFError("truncated frame")
+    return pickle.loads(data)
+
+
+def _die_with_parent(parent: int) -> None:
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # the parent died before the line above
+        os._exit(1)
+
+    def watch() -> None:  # the portable fallback (and a second line of defence)
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def _error_frame(exc: BaseException) -> tuple[str, BaseException]:
+    try:
+        pickle.dumps(exc)
+    except Exception:
+        exc = RuntimeError(f"{type(exc).__name__}: {exc}")
+    return ("error", exc)
+
+
+def main(argv: list[str]) -> int:
+    """Serve tasks on the file descriptors ``argv[0]`` (in) and ``argv[1]`` (out)."""
+    in_fd, out_fd, parent = int(argv[0]), int(argv[1]), int(argv[2])
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent(parent)
+    rin = os.fdopen(in_fd, "rb")
+    wout = os.fdopen(out_fd, "wb")
+    try:
+        init = recv_frame(rin)
+    except EOFError:
+        return 0
+    sys.path[:] = list(init["path"])
+    from cdrr_pin import executor
+
+    executor._set_reporter(lambda item: send_frame(wout, ("progress", item)))
+    while True:
+        try:
+            raw = recv_frame(rin)
+        except EOFError:
+            return 0
+        fn, arg = raw
+        try:
+            value = fn(arg)
+        except BaseException as exc:  # the parent decides; the worker serves on
+            send_frame(wout, _error_frame(exc))
+            continue
+        try:
+            send_frame(wout, ("ok", value))
+        except (pickle.PicklingError, TypeError, AttributeError) as exc:
+            send_frame(wout, _error_frame(exc))
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

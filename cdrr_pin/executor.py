@@ -1,0 +1,436 @@
+"""Where simulations run: local worker processes or a Dask cluster, behind one interface.
+
+``cdrr-pin run``, ``reproduce`` and ``sweep`` submit a picklable module-level function and its
+argument and wait for the first handles to finish; they never know which backend runs them::
+
+    with LocalExecutor(workers=2) as ex:              # all cores by default
+        ...
+    with DaskExecutor("tcp://10.0.0.5:8786") as ex:   # an existing cluster
+        ...
+
+A running task reports progress with :func:`report` (e.g. the simulated time of a long case);
+the caller collects it with :meth:`Executor.drain`.
+
+Local workers are processes of their own session (``python -m cdrr_pin._worker``): a Ctrl-C at
+the terminal reaches only the parent, at any moment, also while workers start. The parent
+decides: :meth:`Executor.abandon` kills the workers, :meth:`Executor.close` lets them finish
+their task and exit. Workers never outlive the parent: the kernel kills them when it dies
+(Linux), and each also watches its parent id.
+
+``pip install 'cdrr-pin[dask]'`` installs the Dask backend.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import os
+import pickle
+import queue
+import re
+import signal
+import struct
+import subprocess
+import sys
+import threading
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Collection, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future
+from concurrent.futures import wait as futures_wait
+from types import FrameType, TracebackType
+from typing import IO, Any
+
+from cdrr_pin._worker import recv_frame, send_frame
+from cdrr_pin.errors import InvalidArgument, WorkerDied
+
+_reporter: Callable[[Any], None] | None = None
+
+
+def _set_reporter(fn: Callable[[Any], None] | None) -> None:
+    """Where :func:`report` sends (set by the worker process; None: nowhere)."""
+    global _reporter
+    _reporter = fn
+
+
+def report(item: Any) -> None:
+    """Send a progress item (picklable, small) from a running task to its executor.
+
+    Does nothing outside a local worker (in the parent, or on a Dask worker).
+    """
+    if _reporter is not None:
+        _reporter(item)
+
+
+class Executor(ABC):
+    """Runs ``fn(arg)`` somewhere and reports when it is done.
+
+    Attributes:
+        slots: How many tasks can progress at once (processes or worker threads).
+    """
+
+    slots: int = 1
+
+    @abstractmethod
+    def submit(self, fn: Callable[[Any], Any], arg: Any) -> Any:
+        """Start ``fn(arg)``; return a handle for :meth:`wait` and :meth:`result`."""
+
+    @abstractmethod
+    def wait(self, handles: Collection[Any], timeout: float) -> tuple[set[Any], set[Any]]:
+        """Wait up to ``timeout`` [s] for at least one handle; return (done, not done)."""
+
+    @abstractmethod
+    def result(self, handle: Any) -> Any:
+        """The value of a finished handle (re-raises the function's exception)."""
+
+    @abstractmethod
+    def cancel(self, handles: Collection[Any]) -> None:
+        """Cancel handles that have not started (best effort)."""
+
+    def drain(self) -> list[Any]:
+        """The progress items reported since the last call (see :func:`report`)."""
+        return []
+
+    def describe(self) -> str:
+        """One line for the progress display, e.g. ``local pool, 2 processes``."""
+        return type(self).__name__
+
+    @abstractmethod
+    def close(self) -> None:
+        """Let running tasks finish, cancel queued ones, release the workers (idempotent)."""
+
+    def abandon(self) -> None:
+        """Stop now: cancel everything and release the workers without waiting for tasks."""
+        self.close()
+
+    def __enter__(self) -> Executor:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if exc_type is not None and issubclass(exc_type, KeyboardInterrupt):
+            self.abandon()
+        else:
+            self.close()
+
+
+class _Worker:
+    """One worker process and the pipes to it (owned by one serving thread)."""
+
+    def __init__(self) -> None:
+        to_child_r, to_child_w = os.pipe()
+        from_child_r, from_child_w = os.pipe()
+        try:
+            self.proc = subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "cdrr_pin._worker",
+                    str(to_child_r),
+                    str(from_child_w),
+                    str(os.getpid()),
+                ],
+                stdin=subprocess.DEVNULL,
+                pass_fds=(to_child_r, from_child_w),
+                start_new_session=True,  # terminal signals go to the parent only
+                close_fds=True,
+            )
+        finally:
+            os.close(to_child_r)
+            os.close(from_child_w)
+        self.send: IO[bytes] = os.fdopen(to_child_w, "wb")
+        self.recv: IO[bytes] = os.fdopen(from_child_r, "rb")
+        send_frame(self.send, {"path": list(sys.path)})
+
+    def kill(self) -> None:
+        with contextlib.suppress(OSError):
+            self.proc.kill()
+
+    def stop(self) -> None:
+        """End of input: the worker exits after its current task."""
+        with contextlib.suppress(OSError):
+            self.send.close()
+        try:
+            self.proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self.kill()
+            self.proc.wait()
+        with contextlib.suppress(OSError):
+            self.recv.close()
+
+
+class LocalExecutor(Executor):
+    """``workers`` local worker processes (default: all cores), started when first needed.
+
+    Raises:
+        InvalidArgument: ``workers`` is not an integer >= 1.
+    """
+
+    def __init__(self, workers: int | None = None) -> None:
+        n = (os.cpu_count() or 1) if workers is None else workers
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise InvalidArgument(f"workers must be an integer >= 1, got {workers!r}")
+        self.slots = n
+        self._tasks: queue.SimpleQueue[tuple[Future[Any], bytes, str] | None] = queue.SimpleQueue()
+        self._events: queue.SimpleQueue[Any] = queue.SimpleQueue()
+        self._threads: list[threading.Thread] = []
+        self._workers: set[_Worker] = set()
+        self._lock = threading.Lock()
+        self._closed = False
+        self._abandoned = False
+
+    def _serve(self) -> None:
+        worker: _Worker | None = None
+        try:
+            while True:
+                item = self._tasks.get()
+                if item is None or self._abandoned:
+                    if item is not None:
+                        item[0].cancel()
+                    return
+                fut, payload, label = item
+                if not fut.set_running_or_notify_cancel():
+                    continue
+                try:
+                    if worker is None:
+                        with self._lock:
+                            if self._abandoned:
+                                fut.cancel()
+                                return
+                            worker = _Worker()
+                            self._workers.add(worker)
+                    self._run_one(worker, fut, payload, label)
+                except (EOFError, OSError) as exc:
+                    if worker is None:  # the worker could not even start
+                        if not fut.done():
+                            fut.set_exception(exc)
+                        continue
+                    worker.kill()
+                    code = worker.proc.wait()
+                    if not fut.done():
+                        fut.set_exception(WorkerDied(worker.proc.pid, code, label))
+                    with self._lock:
+                        self._workers.discard(worker)
+                    worker = None
+                except BaseException as exc:  # never leave a future pending
+                    if not fut.done():
+                        fut.set_exception(exc)
+        finally:
+            if worker is not None:
+                worker.stop()
+                with self._lock:
+                    self._workers.discard(worker)
+
+    def _run_one(self, worker: _Worker, fut: Future[Any], payload: bytes, label: str) -> None:
+        worker.send.write(payload)
+        worker.send.flush()
+        while True:
+            kind, value = recv_frame(worker.recv)
+            if kind == "progress":
+                self._events.put(value)
+                continue
+            if kind == "ok":
+                fut.set_result(value)
+            else:
+                fut.set_exception(value)
+            return
+
+    def submit(self, fn: Callable[[Any], Any], arg: Any) -> Future[Any]:
+        if self._closed:
+            raise InvalidArgument("this executor is closed")
+        fut: Future[Any] = Future()
+        try:
+            data = pickle.dumps((fn, arg), protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception as exc:
+            raise InvalidArgument(f"cannot send {fn!r} to a worker process: {exc}") from None
+        payload = struct.pack("<Q", len(data)) + data
+        label = str(getattr(arg, "key", None) or getattr(fn, "__name__", "a task"))
+        self._tasks.put((fut, payload, label))
+        if len(self._threads) < self.slots:
+            t = threading.Thread(target=self._serve, name="cdrr-worker", daemon=True)
+            self._threads.append(t)
+            t.start()
+        return fut
+
+    def wait(self, handles: Collection[Any], timeout: float) -> tuple[set[Any], set[Any]]:
+        done, pending = futures_wait(handles, timeout=timeout, return_when=FIRST_COMPLETED)
+        return set(done), set(pending)
+
+    def result(self, handle: Any) -> Any:
+        return handle.result()
+
+    def cancel(self, handles: Collection[Any]) -> None:
+        for h in handles:
+            h.cancel()
+
+    def drain(self) -> list[Any]:
+        out = []
+        while True:
+            try:
+                out.append(self._events.get_nowait())
+            except queue.Empty:
+                return out
+
+    def describe(self) -> str:
+        return f"local pool, {self.slots} process{'es' if self.slots > 1 else ''}"
+
+    def _drop_queued(self) -> None:
+        while True:
+            try:
+                item = self._tasks.get_nowait()
+            except queue.Empty:
+                return
+            if item is not None:
+                item[0].cancel()
+
+    def close(self) -> None:
+        if self._closed and not self._threads:
+            return
+        self._closed = True
+        self._drop_queued()
+        for _ in self._threads:
+            self._tasks.put(None)
+        for t in self._threads:
+            t.join()
+        self._threads = []
+
+    def abandon(self) -> None:
+        self._closed = True
+        self._abandoned = True
+        self._drop_queued()
+        with self._lock:
+            workers = list(self._workers)
+        for w in workers:
+            w.kill()
+        for _ in self._threads:
+            self._tasks.put(None)
+        for t in self._threads:
+            t.join(timeout=10)
+        self._threads = []
+
+    @property
+    def pids(self) -> list[int]:
+        """Process ids of the running workers (for tests and diagnostics)."""
+        with self._lock:
+            return [w.proc.pid for w in self._workers]
+
+
+_ADDRESS = re.compile(r"^(tcp|tls|ucx|inproc|ws|wss)://[^\s/]+(:\d+)?/?$")
+
+
+def check_scheduler_address(address: object) -> str:
+    """``address`` if it looks like a Dask scheduler address (``tcp://HOST:PORT``).
+
+    Raises:
+        InvalidArgument: It does not (the message shows the expected form).
+    """
+    if not isinstance(address, str) or not _ADDRESS.match(address.strip()):
+        raise InvalidArgument(
+            f"--scheduler {address!r} is not a Dask scheduler address; expected "
+            "PROTOCOL://HOST:PORT, e.g. tcp://127.0.0.1:8786 (the address that "
+            "`dask scheduler` prints)"
+        )
+    return address.strip()
+
+
+class DaskExecutor(Executor):
+    """The workers of a Dask distributed cluster, through ``distributed.Client``.
+
+    Args:
+        address: The scheduler, e.g. ``"tcp://127.0.0.1:8786"`` (a client is opened and closed
+            by this executor).
+        client: An existing ``distributed.Client`` to use instead (left open on close).
+
+    Raises:
+        InvalidArgument: Neither or both of ``address`` and ``client``, a malformed or
+            unreachable address, or Dask is not installed.
+    """
+
+    def __init__(self, address: str | None = None, client: Any = None) -> None:
+        if (address is None) == (client is None):
+            raise InvalidArgument("give DaskExecutor either a scheduler address or a client")
+        try:
+            import distributed
+        except ImportError:
+            raise InvalidArgument(
+                "the Dask backend needs the 'distributed' package: pip install 'cdrr-pin[dask]'"
+            ) from None
+        self._distributed = distributed
+        self._own = client is None
+        if client is None:
+            address = check_scheduler_address(address)
+            try:
+                client = distributed.Client(address, timeout="20s")
+            except (OSError, TimeoutError, asyncio.TimeoutError, ValueError) as exc:
+                raise InvalidArgument(
+                    f"cannot reach the Dask scheduler at {address!r}: {exc}"
+                ) from None
+        self.client = client
+        threads = client.nthreads()
+        self.slots = max(1, sum(threads.values()))
+        self._workers = len(threads)
+
+    def submit(self, fn: Callable[[Any], Any], arg: Any) -> Any:
+        return self.client.submit(fn, arg, pure=False)
+
+    def wait(self, handles: Collection[Any], timeout: float) -> tuple[set[Any], set[Any]]:
+        try:
+            done, pending = self._distributed.wait(
+                list(handles), timeout=timeout, return_when="FIRST_COMPLETED"
+            )
+        except (TimeoutError, asyncio.TimeoutError):  # distinct classes before Python 3.11
+            return set(), set(handles)
+        return set(done), set(pending)
+
+    def result(self, handle: Any) -> Any:
+        return handle.result()
+
+    def cancel(self, handles: Collection[Any]) -> None:
+        if handles and self.client is not None:
+            self.client.cancel(list(handles))
+
+    def describe(self) -> str:
+        return (
+            f"dask {self.client.scheduler.address}, {self._workers} workers, {self.slots} threads"
+        )
+
+    def close(self) -> None:
+        if self._own and self.client is not None:
+            self.client.close()
+            self.client = None
+
+
+def make_executor(workers: int | None = None, scheduler: str | None = None) -> Executor:
+    """The executor that the CLI options ask for: Dask when ``scheduler`` is given.
+
+    Raises:
+        InvalidArgument: Both options, a malformed or unreachable scheduler, workers < 1.
+    """
+    if scheduler is not None:
+        if workers is not None:
+            raise InvalidArgument(
+                "--workers applies to the local pool; a Dask cluster has the "
+                "workers it was started with"
+            )
+        return DaskExecutor(scheduler)
+    return LocalExecutor(workers)
+
+
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def interruptible() -> Iterator[None]:
+    """SIGTERM stops like Ctrl-C (a KeyboardInterrupt) inside the block (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
