@@ -44,6 +44,12 @@ FloatArray = NDArray[np.float64]
 DEFAULT_F_MIN = 1.0  # [N] a cable must stay taut
 DEFAULT_F_MAX = 150.0  # [N] what a rehabilitation motor can give
 MIN_LENGTH = 1e-9  # [m] below this a cable has no direction
+#: Largest anchor or offset coordinate [m]: a cable longer than a kilometre is not a physical
+#: rehabilitation robot, and beyond ~1e150 m the squared length overflows to inf (the cable's
+#: column of A would silently be zero).
+MAX_COORDINATE = 1e3  # [m]
+#: Largest tension bound [N] (a meganewton: far beyond any motor; keeps F² sums finite).
+MAX_TENSION = 1e6  # [N]
 _ONES3 = np.ones(3)
 _HOMOGENEOUS = pin.SE3.homogeneous.fget  # SE3 -> its 4×4 matrix, as a plain function
 
@@ -85,6 +91,14 @@ def _point(source: str, cable: str, key: str, value: Any) -> tuple[float, float,
     pt = (float(value[0]), float(value[1]), float(value[2]))
     if not all(math.isfinite(x) for x in pt):
         raise CableSetError(source, f"must be finite, got {value!r}", cable, key)
+    if max(abs(x) for x in pt) > MAX_COORDINATE:
+        raise CableSetError(
+            source,
+            f"coordinates must be within ±{MAX_COORDINATE:g} m (a physical cable robot), got "
+            f"{value!r}; check the units (metres)",
+            cable,
+            key,
+        )
     return pt
 
 
@@ -94,6 +108,13 @@ def _tension(source: str, cable: str | None, key: str, value: Any) -> float:
     f = float(value)
     if not math.isfinite(f):
         raise CableSetError(source, f"must be finite, got {value!r}", cable, key)
+    if abs(f) > MAX_TENSION:
+        raise CableSetError(
+            source,
+            f"must be within ±{MAX_TENSION:g} N (a physical cable tension), got {value!r}",
+            cable,
+            key,
+        )
     return f
 
 

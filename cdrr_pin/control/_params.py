@@ -12,6 +12,17 @@ from cdrr_pin.errors import ControlError
 FloatArray = NDArray[np.float64]
 
 
+def _not_numeric(value: object) -> bool:
+    """A string, a boolean, or a sequence holding one (numpy would coerce them to floats)."""
+    if isinstance(value, str | bytes | bool | np.bool_):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind not in "iuf"
+    if isinstance(value, list | tuple):
+        return any(_not_numeric(x) for x in value)
+    return False
+
+
 def positive_array(
     name: str, value: object, n: int | None, *, units: str, allow_zero: bool = False
 ) -> FloatArray:
@@ -32,6 +43,8 @@ def positive_array(
     expect = f"a finite number {what} [{units}]" + (
         f" or a length-{n} array of them" if n is not None else " or a 1-D array of them"
     )
+    if _not_numeric(value):  # "90" or true must not run as 90 or 1.0
+        raise ControlError(f"{name} must be {expect}, got {value!r} ({type(value).__name__})")
     try:
         arr = np.array(value, dtype=np.float64)
     except (TypeError, ValueError):

@@ -18,7 +18,13 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from cdrr_pin._checks import as_vector
-from cdrr_pin.errors import FrameNotFound, InvalidArgument, MalformedUrdf, UrdfNotFound
+from cdrr_pin.errors import (
+    FrameNotFound,
+    InvalidArgument,
+    MalformedUrdf,
+    UnsupportedJoint,
+    UrdfNotFound,
+)
 from cdrr_pin.model import resources
 
 if TYPE_CHECKING:
@@ -27,6 +33,56 @@ if TYPE_CHECKING:
 FloatArray = NDArray[np.float64]
 
 HAND_FRAME = "hand"
+
+#: Largest magnitudes a model may hold (beyond them it is not a human-scale arm, and squares
+#: of lengths, masses times lengths squared, start to lose every digit or overflow).
+MAX_LENGTH = 1e3  # [m] any joint or frame placement, any centre of mass
+MAX_MASS = 1e4  # [kg] any link
+MAX_INERTIA = 1e4  # [kg m^2] any entry of a link's rotational inertia
+
+
+def check_model(model: pin.Model, source: str) -> None:
+    """Refuse joints the pipeline cannot handle and non-physical magnitudes, naming them.
+
+    Every joint must have as many configuration as velocity variables (nq = nv): the planner,
+    the controllers and the integrators treat q as a plain vector (q + dt v), which is wrong
+    on the manifold of a continuous (cos, sin), spherical or free-flyer joint. Placements,
+    masses and inertias must be finite and within :data:`MAX_LENGTH`, :data:`MAX_MASS`,
+    :data:`MAX_INERTIA`.
+
+    Raises:
+        UnsupportedJoint: A joint with nq ≠ nv (the message names it and what to change).
+        MalformedUrdf: A non-finite or non-physical magnitude (the message names the joint,
+            the value and the limit).
+    """
+    for jid in range(1, model.njoints):
+        joint = model.joints[jid]
+        name = str(model.names[jid])
+        if joint.nq != joint.nv:
+            raise UnsupportedJoint(source, name, joint.shortname(), joint.nq, joint.nv)
+        placement = model.jointPlacements[jid].translation
+        inertia = model.inertias[jid]
+        checks = (
+            ("placement (origin xyz)", np.abs(placement).max(), MAX_LENGTH, "m"),
+            ("mass", abs(inertia.mass), MAX_MASS, "kg"),
+            ("centre of mass", np.abs(inertia.lever).max(), MAX_LENGTH, "m"),
+            ("rotational inertia", np.abs(inertia.inertia).max(), MAX_INERTIA, "kg m^2"),
+        )
+        for what, value, limit, unit in checks:
+            if not (np.isfinite(value) and value <= limit):
+                raise MalformedUrdf(
+                    source,
+                    f"joint {name!r}: its link's {what} reaches {value:g} {unit}, beyond the "
+                    f"limit of {limit:g} {unit} for a physical arm; check the URDF's units",
+                )
+    for frame in model.frames:
+        value = float(np.abs(frame.placement.translation).max())
+        if not (np.isfinite(value) and value <= MAX_LENGTH):
+            raise MalformedUrdf(
+                source,
+                f"frame {frame.name!r}: its placement reaches {value:g} m, beyond the limit of "
+                f"{MAX_LENGTH:g} m for a physical arm; check the URDF's units",
+            )
 
 
 def load_pinocchio_model(urdf: str | os.PathLike[str]) -> pin.Model:
@@ -74,6 +130,9 @@ class CableRobot:
         hand_frame: str = HAND_FRAME,
         source: str = "the model",
     ) -> None:
+        if not isinstance(hand_frame, str):
+            raise InvalidArgument(f"hand_frame must be a frame name (str), got {hand_frame!r}")
+        check_model(model, source)
         self.model = model
         self.data = model.createData()
         self.source = source
@@ -281,6 +340,20 @@ def load_robot(
     """
     from cdrr_pin.cables.cable_set import CableSet, load_cable_set
 
+    if urdf is not None and not isinstance(urdf, str | os.PathLike):
+        raise InvalidArgument(
+            f"urdf must be a path (str or os.PathLike) or None for the paper's arm, got {urdf!r}"
+        )
+    if cables is not None and not isinstance(cables, str | os.PathLike | CableSet):
+        raise InvalidArgument(
+            f"cables must be a path of a cable set TOML, a CableSet or None, got {cables!r}"
+        )
+    if not isinstance(hand_frame, str):
+        raise InvalidArgument(f"hand_frame must be a frame name (str), got {hand_frame!r}")
+    if joints is not None and (
+        isinstance(joints, str) or not all(isinstance(j, str) for j in joints)
+    ):
+        raise InvalidArgument(f"joints must be a list of joint names, got {joints!r}")
     paper = urdf is None
     path = resources.paper_urdf() if paper else Path(urdf)  # type: ignore[arg-type]
     model = load_pinocchio_model(path)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -56,6 +57,17 @@ _SIM = {"dt", "integrator", "cable_update", "allocator", "allocator_options"}
 _DIST = {"kind", "amplitude", "frequency", "start", "end"}
 _METRICS = {"track_from", "tension_from"}
 _CASE = {"name", "controller", "uncertainty", "disturbance", "same_as", "allocator"}
+#: Allocator options that are not numbers (every other option must be a number or a list).
+ALLOCATOR_OPTION_KINDS = {
+    "fallback": "bool",
+    "strict": "bool",
+    "reference": "numeric_or_str",
+    "settings": "table",
+    "solver": "numeric_or_str",
+}
+#: Names that become file names (cases: ``CASE.npz``): letters, digits, ``_ . -``, not
+#: starting with a dot (no path separators, no ``..``, no hidden files).
+FILE_NAME = re.compile(r"^[A-Za-z0-9_-][A-Za-z0-9_.-]*$")
 PATHS = ("paper", "cross_body_reach")
 DISTURBANCE_KINDS = ("none", "cosine", "sine", "constant")
 
@@ -232,17 +244,40 @@ class _Reader:
             raise self.fail(full, f"expected finite numbers, got {value!r}")
         return out
 
-    def param(self, value: Any, full: str) -> Any:
-        """A controller/allocator parameter: a number, a list of numbers, a bool or a string."""
-        if isinstance(value, bool | str):
+    def param(self, value: Any, full: str, kind: str = "numeric") -> Any:
+        """A controller or allocator parameter of the given kind.
+
+        Kinds: ``"numeric"`` (a number or a list of numbers: strings and booleans refused, so
+        ``kp = "90"`` or ``kp = true`` never run as 90 or 1.0), ``"bool"``, ``"numeric_or_str"``
+        (a number, a list of numbers or a string) and ``"table"`` (a table of numbers, booleans
+        and strings, passed to a solver as its settings).
+        """
+        if kind == "bool":
+            if not isinstance(value, bool):
+                raise self.fail(full, f"expected true or false, got {value!r}")
             return value
-        if isinstance(value, int | float):
-            if not math.isfinite(float(value)):
-                raise self.fail(full, f"expected a finite number, got {value!r}")
-            return float(value)
+        if kind == "table":
+            if not isinstance(value, Mapping):
+                raise self.fail(full, f"expected a table of settings, got {value!r}")
+            out: dict[str, Any] = {}
+            for k, v in value.items():
+                if isinstance(v, bool | str):
+                    out[k] = v
+                else:
+                    out[k] = self.param(v, f"{full}.{k}")
+            return out
+        if kind == "numeric_or_str" and isinstance(value, str):
+            return value
+        if isinstance(value, bool) or not isinstance(value, int | float | list):
+            expected = "a number or a list of numbers" + (
+                " or a string" if kind == "numeric_or_str" else ""
+            )
+            raise self.fail(full, f"expected {expected}, got {value!r} ({type(value).__name__})")
         if isinstance(value, list):
             return list(self.numbers(value, full))
-        raise self.fail(full, f"expected a number, a list of numbers or a string, got {value!r}")
+        if not math.isfinite(float(value)):
+            raise self.fail(full, f"expected a finite number, got {value!r}")
+        return float(value)
 
 
 def _path_value(value: str, base: Path) -> str | None:
@@ -355,7 +390,8 @@ def parse_scenario(
     _check_allocator(r, allocator, "simulation.allocator")
     alloc_opts = r.table(sim, "allocator_options", None, "simulation.")
     allocator_options = {
-        k: r.param(v, f"simulation.allocator_options.{k}") for k, v in alloc_opts.items()
+        k: r.param(v, f"simulation.allocator_options.{k}", ALLOCATOR_OPTION_KINDS.get(k, "numeric"))
+        for k, v in alloc_opts.items()
     }
 
     unc = r.table(data, "uncertainty", {"windows"})
@@ -446,6 +482,13 @@ def parse_scenario(
         if extra:
             raise r.fail(f"{key}.{extra[0]}", f"unknown key; expected one of {sorted(_CASE)}")
         cname = r.string(c, "name", f"{key}.name")
+        if not FILE_NAME.match(cname) or len(cname) > 200:
+            raise r.fail(
+                f"{key}.name",
+                f"case name {cname!r} names its result file ({cname}.npz in --out): use only "
+                "letters, digits, '_', '.' and '-', not starting with '.', at most 200 "
+                "characters",
+            )
         if cname in names:
             raise r.fail(f"{key}.name", f"duplicate case name {cname!r}")
         names.add(cname)

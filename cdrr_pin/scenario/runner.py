@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 import time
+import warnings
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
@@ -226,28 +227,35 @@ def check_size(s: Scenario, robot: CableRobot, duration: float | None = None) ->
 
 
 def check_cases(
-    checks: Iterable[tuple[Scenario, str, str | None]], duration: float | None = None
-) -> None:
+    checks: Iterable[tuple[str, Scenario, str, str | None]], duration: float | None = None
+) -> list[str]:
     """Check every case before the first one starts; report all the problems at once.
 
-    For each (scenario, case, allocator): the robot, the initial state, the size of the run,
+    For each (label, scenario, case, allocator): the robot, the initial state, the size of the run,
     the controller and the allocator are built, the reference is planned (once per scenario),
     the loop's time-step check is run (the one :class:`~cdrr_pin.sim.Simulation` runs) and the
-    allocation at t = 0 (the controller's first torque at q0, A(q0)) must be feasible.
+    allocation at t = 0 (the controller's first torque at q0 with A(q0)) is solved. An
+    allocation that raises (a strict allocator on an infeasible torque, a redundancy the
+    allocator cannot handle) is a problem; one that is merely infeasible is not (the loop
+    applies the least-wrench-error tensions and records the step as infeasible, as the
+    paper's runs do in their first milliseconds, when the reference starts moving and the arm
+    is at rest): it is returned as a note.
+
+    Returns:
+        Notes: the cases whose first allocation is infeasible, with status and residual.
 
     Raises:
         ScenarioCheckFailed: Any problem, all of them listed (case, what, what to change).
     """
-    import warnings
-
     from cdrr_pin.errors import CdrrError, ScenarioCheckFailed
 
     problems: list[str] = []
+    notes: list[str] = []
     plans: dict[tuple[Any, ...], JointTrajectory] = {}
     source = None
-    for s, name, allocator in checks:
+    for key_label, s, name, allocator in checks:
         source = source or s.source
-        label = f"case {name!r}" + (f" ({s.source})" if s.source != source else "")
+        label = f"case {key_label!r}" + (f" ({s.source})" if s.source != source else "")
         try:
             case = s.resolved(s.case(name))
             robot = build_robot(s)
@@ -278,22 +286,23 @@ def check_cases(
                 )
             # compiled here once, the kernels load from numba's cache in the workers
             warm_up(controller, alloc, robot, q0)
+            controller.reset()
+            alloc.reset()
             v0 = np.zeros(robot.nv)
             tau = controller.torque(0.0, q0, v0, traj.q[0], traj.v[0], traj.a[0])
             first = alloc.solve(robot.structure_matrix(q0), tau)
             controller.reset()
             alloc.reset()
-            if not first.ok:
-                problems.append(
+            if not first.ok:  # strict allocators raised above: the run goes on, say so
+                notes.append(
                     f"{label}: the allocation at t = 0 is {first.status} (residual "
-                    f"{first.residual:.3g} N m for tau = {np.round(tau, 4).tolist()} N m at "
-                    "q0): no tensions within the cables' bounds give the first torque; "
-                    "check q0, the gains, the cable layout or f_min/f_max"
+                    f"{first.residual:.3g} N m for tau = {np.round(tau, 3).tolist()} N m)"
                 )
         except CdrrError as exc:
             problems.append(f"{label}: {exc}")
     if problems:
         raise ScenarioCheckFailed(source or "<scenario>", problems)
+    return notes
 
 
 # --- parallel execution ---------------------------------------------------------------------
@@ -370,8 +379,15 @@ def run_tasks(
         k = (id(t.scenario), t.case, t.allocator)
         if k not in seen:
             seen.add(k)
-            checks.append((t.scenario, t.case, t.allocator))
-    check_cases(checks, duration)
+            checks.append((t.key, t.scenario, t.case, t.allocator))
+    notes = check_cases(checks, duration)
+    if notes:
+        warnings.warn(
+            f"{len(notes)} case(s) start with an infeasible allocation (recorded as such, "
+            "the least-wrench-error tensions applied):\n  " + "\n  ".join(notes),
+            RuntimeWarning,
+            stacklevel=2,
+        )
     own = executor is None
     ex: Executor = (
         LocalExecutor(max(1, min(workers or os.cpu_count() or 1, len(tasks))))

@@ -1,0 +1,137 @@
+"""Type coercion: every numeric key of every section refuses strings and booleans.
+
+Before, ``kp = "90"`` ran as 90 and ``kp = true`` as 1.0 (numpy coerces both). Each attempt
+below must raise the named error with the key and the value in the message.
+"""
+
+from __future__ import annotations
+
+import pytest
+from hostile_inputs import SWEEPS, set_key, short_data
+
+from cdrr_pin import load_robot
+from cdrr_pin.cables.cable_set import CableSet
+from cdrr_pin.control import make_controller
+from cdrr_pin.errors import CableSetError, ControlError, ScenarioError
+from cdrr_pin.scenario.config import parse_scenario
+from cdrr_pin.sweep.config import parse_sweep
+
+#: Every numeric key of the scenario format (scalars and lists), by section.
+NUMERIC_KEYS = [
+    "duration",
+    "initial.q0_deg",
+    "trajectory.b0",
+    "trajectory.rho_deg",
+    "trajectory.l_e",
+    "trajectory.l_s",
+    "trajectory.task_gain",
+    "trajectory.plan_dt",
+    "trajectory.guard_margin_deg",
+    "simulation.dt",
+    "simulation.allocator_options.max_rate",
+    "simulation.allocator_options.weights",
+    "uncertainty.windows[0].start",
+    "uncertainty.windows[0].end",
+    "uncertainty.windows[0].mass_scale",
+    "disturbance.amplitude",
+    "disturbance.frequency",
+    "disturbance.start",
+    "disturbance.end",
+    "metrics.track_from",
+    "metrics.tension_from",
+    "controllers.lyapunov.kp",
+    "controllers.lyapunov.kd",
+    "controllers.lyapunov.epsilon",
+    "controllers.ctl_comp.delta",
+    "controllers.ctl_comp.phi",
+    "controllers.ctl_comp.psi",
+    "controllers.ctl_comp.beta0",
+    "controllers.ctl_comp.beta_min",
+]
+
+
+@pytest.mark.parametrize("bad", ["90", True, False, ["1", 2.0, 3.0], [True, 1.0, 1.0]])
+@pytest.mark.parametrize("key", NUMERIC_KEYS)
+def test_numeric_scenario_keys_refuse_strings_and_booleans(key, bad):
+    data = set_key(short_data(), key, bad)
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(data, source="hostile.toml", base=SWEEPS)
+    message = str(info.value)
+    assert "hostile.toml" in message
+    # the message names the key (a list entry is reported under the list's key)
+    assert f"'{key}'" in message or f"'{key.split('[')[0]}" in message, message
+    assert repr(bad) in message or repr(bad[0] if isinstance(bad, list) else bad) in message
+
+
+@pytest.mark.parametrize(
+    ("key", "bad"),
+    [
+        ("simulation.allocator_options.fallback", "yes"),
+        ("simulation.allocator_options.strict", 1),
+        ("simulation.allocator_options.settings", 5.0),
+        ("simulation.allocator_options.reference", True),
+        ("simulation.allocator_options.settings.eps_abs", [1, "x"]),
+    ],
+)
+def test_typed_allocator_options(key, bad):
+    data = set_key(short_data(), key, bad)
+    with pytest.raises(ScenarioError, match=key.replace(".", r"\.")):
+        parse_scenario(data, source="hostile.toml", base=SWEEPS)
+
+
+@pytest.mark.parametrize("bad", ["90", True, [90.0, "90", 90.0], [True, False, True]])
+@pytest.mark.parametrize("kind", ["lyapunov", "pd_gravity", "computed_torque_like_compensated"])
+def test_make_controller_refuses_strings_and_booleans(paper_robot, kind, bad):
+    with pytest.raises(ControlError, match="kp must be a finite number") as info:
+        make_controller(kind, paper_robot, kp=bad)
+    assert repr(bad) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("key", "bad"),
+    [
+        ("samples", True),
+        ("seed", "7"),
+        ("duration", "0.1"),
+        ("duration", False),
+        ("parameters.mass_scale.low", "0.8"),
+        ("parameters.mass_scale.high", True),
+        ("parameters.kd_scale.values", [1.0, True]),
+        ("parameters.kd_scale.values", ["1.0"]),
+    ],
+)
+def test_sweep_numeric_keys_refuse_strings_and_booleans(key, bad):
+    import sys
+
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:
+        import tomli as tomllib
+    data = tomllib.loads((SWEEPS / "small.toml").read_text())
+    set_key(data, key, bad)
+    with pytest.raises(ScenarioError, match=key.replace(".", r"\.")):
+        parse_sweep(data, source="hostile_sweep.toml", base_dir=SWEEPS)
+
+
+@pytest.mark.parametrize(
+    ("field", "bad"),
+    [
+        ("anchor", ["0.4", 0.0, 0.3]),
+        ("anchor", [True, 0.0, 0.3]),
+        ("f_max", "150"),
+        ("f_min", True),
+    ],
+)
+def test_cable_numbers_refuse_strings_and_booleans(field, bad):
+    entry = {"name": "c1", "anchor": [0.4, 0.06, 0.3], "frame": "cable3", "f_min": 1.0}
+    entry["f_max"] = 150.0
+    entry[field] = bad
+    with pytest.raises(CableSetError, match=f"cable 'c1', field '{field}'") as info:
+        CableSet.from_mapping({"cable": [entry]}, source="hostile.cables.toml")
+    assert "hostile.cables.toml" in str(info.value)
+
+
+def test_a_valid_scenario_still_reads(paper_robot):
+    s = parse_scenario(short_data(), source="ok.toml", base=SWEEPS)
+    assert s.controllers["lyapunov"].params["kp"] == 90.0
+    assert load_robot() is not None
