@@ -343,13 +343,16 @@ class DaskExecutor(Executor):
         address: The scheduler, e.g. ``"tcp://127.0.0.1:8786"`` (a client is opened and closed
             by this executor).
         client: An existing ``distributed.Client`` to use instead (left open on close).
+        timeout: How long to try to reach the scheduler [s].
 
     Raises:
         InvalidArgument: Neither or both of ``address`` and ``client``, a malformed or
             unreachable address, or Dask is not installed.
     """
 
-    def __init__(self, address: str | None = None, client: Any = None) -> None:
+    def __init__(
+        self, address: str | None = None, client: Any = None, timeout: float = 20.0
+    ) -> None:
         if (address is None) == (client is None):
             raise InvalidArgument("give DaskExecutor either a scheduler address or a client")
         try:
@@ -363,7 +366,7 @@ class DaskExecutor(Executor):
         if client is None:
             address = check_scheduler_address(address)
             try:
-                client = distributed.Client(address, timeout="20s")
+                client = distributed.Client(address, timeout=f"{timeout}s")
             except (OSError, TimeoutError, asyncio.TimeoutError, ValueError) as exc:
                 raise InvalidArgument(
                     f"cannot reach the Dask scheduler at {address!r}: {exc}"

@@ -81,7 +81,10 @@ _REQUIRED: dict[str, set[str]] = {
     "grid": {"values"},
     "fixed": {"value"},
 }
-_LABEL = re.compile(r"^[A-Za-z0-9_.-]+$")
+_LABEL = re.compile(r"^[A-Za-z0-9_-][A-Za-z0-9_.-]*$")
+#: Largest number of runs (samples × controllers) of one sweep: one record file each, and
+#: the list of pending runs is built in memory.
+MAX_RUNS = 10_000_000
 #: Keys left out of the definition hash: they do not change any sample's result.
 _UNHASHED = ("name", "description", "samples")
 
@@ -305,7 +308,7 @@ def parse_sweep(
                 source,
                 "controllers",
                 f"label {c!r} must use only letters, digits, "
-                f"'_', '.' and '-' (it names the result files)",
+                f"'_', '.' and '-', not starting with '.' (it names the result files)",
             )
     if len(set(ctrls)) != len(ctrls):
         raise _fail(source, "controllers", f"duplicate labels in {ctrls!r}")
@@ -319,6 +322,16 @@ def parse_sweep(
         raise _fail(source, "samples", f"expected an integer >= 1, got {samples}")
     if seed < 0:
         raise _fail(source, "seed", f"expected an integer >= 0, got {seed}")
+    runs = samples * len(ctrls)
+    if runs > MAX_RUNS:
+        from cdrr_pin.errors import SizeError
+
+        raise SizeError(
+            f"{source}: key 'samples' = {samples} with {len(ctrls)} controller(s)",
+            f"{runs:.3g} runs (one record file each)",
+            f"the {MAX_RUNS:,} runs a sweep may hold",
+            "lower samples, or split the study into several sweeps",
+        )
 
     duration = base.duration
     if "duration" in data:

@@ -1,0 +1,83 @@
+"""Overflowing geometry: non-physical magnitudes are refused at load time, with the limit.
+
+Before, an anchor at 1e154 m overflowed (its squared length is inf) and the cable's column of
+A(q) was silently zero.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cdrr_pin import load_robot
+from cdrr_pin.cables.cable_set import MAX_COORDINATE, MAX_TENSION, CableSet
+from cdrr_pin.errors import CableSetError, MalformedUrdf
+from cdrr_pin.model import resources
+from cdrr_pin.model.robot import MAX_LENGTH, MAX_MASS
+
+
+def cable(**changes):
+    entry = {"name": "c3", "anchor": [0.4, 0.06, 0.3], "frame": "cable3", "f_min": 1.0}
+    entry["f_max"] = 150.0
+    entry.update(changes)
+    return entry
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "limit"),
+    [
+        ("anchor", [1e154, 0.0, 0.0], f"{MAX_COORDINATE:g} m"),
+        ("anchor", [0.0, -2e3, 0.0], f"{MAX_COORDINATE:g} m"),
+        ("offset", [0.0, 0.0, 1e200], f"{MAX_COORDINATE:g} m"),
+        ("f_max", 1e300, f"{MAX_TENSION:g} N"),
+        ("f_min", -1e10, f"{MAX_TENSION:g} N"),
+    ],
+)
+def test_non_physical_cable_values_are_refused(field, value, limit):
+    with pytest.raises(CableSetError) as info:
+        CableSet.from_mapping({"cable": [cable(**{field: value})]}, source="big.cables.toml")
+    message = str(info.value)
+    assert "big.cables.toml" in message and f"cable 'c3', field '{field}'" in message
+    assert limit in message and repr(value) in message
+
+
+def test_the_largest_allowed_anchor_gives_a_nonzero_column():
+    # the limit keeps every squared length finite: the column of A is never silently zero
+    cables = CableSet.from_mapping(
+        {"cable": [cable(anchor=[MAX_COORDINATE, 0.0, 0.0])]}, source="edge.toml"
+    )
+    robot = load_robot(resources.paper_urdf(), cables)
+    a = robot.structure_matrix(np.deg2rad([-10.0, 150.0, 280.0]))
+    assert np.isfinite(a).all() and np.abs(a).max() > 0.0
+
+
+def urdf_with(tmp_path, old: str, new: str):
+    text = resources.paper_urdf().read_text()
+    assert old in text, old
+    path = tmp_path / "big.urdf"
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("what", "limit"),
+    [("placement", f"{MAX_LENGTH:g} m"), ("mass", f"{MAX_MASS:g} kg")],
+)
+def test_non_physical_urdf_magnitudes_are_refused(tmp_path, what, limit):
+    text = resources.paper_urdf().read_text()
+    if what == "placement":
+        import re
+
+        origin = re.search(r'<joint name="phi3".*?<origin xyz="([^"]*)"', text, re.S)
+        assert origin is not None
+        path = urdf_with(tmp_path, f'xyz="{origin.group(1)}"', 'xyz="0 0 1e154"')
+    else:
+        import re
+
+        mass = re.search(r'<mass value="([^"]*)"', text)
+        assert mass is not None
+        path = urdf_with(tmp_path, mass.group(0), '<mass value="1e30"')
+    with pytest.raises(MalformedUrdf) as info:
+        load_robot(path, resources.paper_cables())
+    message = str(info.value)
+    assert str(path) in message and limit in message and "joint '" in message
