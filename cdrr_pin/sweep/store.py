@@ -140,6 +140,8 @@ class ResultStore:
         )
         self._done: set[str] = set()
         for p in sorted(self.runs.iterdir()):
+            if p.name.startswith("."):  # a live run's temporary file (dead ones are removed)
+                continue
             problem = (
                 _record_problem(p, sweep.digest, sweep.controllers)
                 if p.suffix == ".json" and p.is_file()

@@ -1,0 +1,154 @@
+"""The sweep store trusts no file name: a record counts only if it parses, belongs to this
+sweep (its digest) and its key matches its file name. Anything else is reported, set aside
+(renamed into ``set_aside/``, never deleted) and its run redone.
+
+Before: a truncated or empty record counted as done (and the rerun then refused); a record
+without ``index``, or one that is not an object, raised KeyError or AttributeError; a copy of a
+record under another name was counted twice in the summary.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+
+import pytest
+from hostile_inputs import SWEEPS
+
+from cdrr_pin.sweep import LocalExecutor, ResultStore, parse_sweep, run_sweep, summarize
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:
+    import tomli as tomllib
+
+KEY = "000000_lyapunov"
+
+
+@pytest.fixture(scope="module")
+def one_run():
+    data = tomllib.loads((SWEEPS / "small.toml").read_text())
+    data.update(samples=2, controllers=["lyapunov"])
+    return parse_sweep(data, source="one.toml", base_dir=SWEEPS)
+
+
+@pytest.fixture(scope="module")
+def stored(one_run, tmp_path_factory):
+    out = tmp_path_factory.mktemp("one")
+    outcome = run_sweep(one_run, out, LocalExecutor(1), progress=False)
+    assert outcome.complete
+    return out
+
+
+def corrupt(path, how: str, sweep) -> None:
+    rec = json.loads(path.read_text())
+    if how == "truncated":
+        path.write_text(path.read_text()[:40])
+    elif how == "empty":
+        path.write_text("")
+    elif how == "not an object":
+        path.write_text(json.dumps([rec]))
+    elif how == "no index":
+        del rec["index"]
+        path.write_text(json.dumps(rec))
+    elif how == "other digest":
+        rec["sweep_digest"] = "0" * 64
+        path.write_text(json.dumps(rec))
+    elif how == "key mismatch":
+        rec["key"] = "000001_lyapunov"
+        path.write_text(json.dumps(rec))
+    elif how == "bad status":
+        rec["status"] = "done"
+        path.write_text(json.dumps(rec))
+    else:
+        raise AssertionError(how)
+
+
+REASONS = {
+    "truncated": "does not parse",
+    "empty": "does not parse",
+    "not an object": "is not a JSON object",
+    "no index": "index None is not an integer",
+    "other digest": "belongs to another sweep definition",
+    "key mismatch": "does not match its file name",
+    "bad status": "neither 'ok' nor 'failed'",
+}
+
+
+@pytest.mark.parametrize("how", list(REASONS))
+def test_a_bad_record_is_set_aside_and_reported(one_run, stored, tmp_path, how):
+    out = tmp_path / "out"
+    shutil.copytree(stored, out)
+    corrupt(out / "runs" / f"{KEY}.json", how, one_run)
+    before = (out / "runs" / f"{KEY}.json").read_bytes()
+    store = ResultStore(out, one_run)
+    assert store.done() == {"000001_lyapunov"}  # the bad one does not count
+    report = "\n".join(store.report())
+    assert REASONS[how] in report and f"{KEY}.json" in report and "redone" in report
+    assert (out / "set_aside" / f"{KEY}.json").read_bytes() == before  # renamed, not deleted
+    assert not (out / "runs" / f"{KEY}.json").exists()
+
+
+def test_a_truncated_record_is_redone(one_run, stored, tmp_path, capsys):
+    out = tmp_path / "out"
+    shutil.copytree(stored, out)
+    good = json.loads((out / "runs" / f"{KEY}.json").read_text())
+    corrupt(out / "runs" / f"{KEY}.json", "truncated", one_run)
+    outcome = run_sweep(one_run, out, LocalExecutor(1), progress=False)
+    err = capsys.readouterr().err
+    assert "does not parse" in err and f"{KEY}.json" in err and "that run is redone" in err
+    assert outcome.executed == [KEY] and outcome.complete  # redone, the other run skipped
+    redone = json.loads((out / "runs" / f"{KEY}.json").read_text())
+    assert {k: v for k, v in redone.items() if k != "timing"} == {
+        k: v for k, v in good.items() if k != "timing"
+    }
+
+
+def test_a_copy_under_another_name_is_not_counted_twice(one_run, stored, tmp_path, capsys):
+    out = tmp_path / "out"
+    shutil.copytree(stored, out)
+    shutil.copy(out / "runs" / f"{KEY}.json", out / "runs" / "000001_lyapunov.json")
+    shutil.copy(out / "runs" / f"{KEY}.json", out / "runs" / "copy.json")
+    (out / "runs" / "notes.txt").write_text("mine")
+    store = ResultStore(out, one_run)
+    reasons = {old.name: reason for old, _new, reason in store.set_aside}
+    assert "does not match its file name" in reasons["000001_lyapunov.json"]
+    assert "does not match its file name" in reasons["copy.json"]
+    assert "not a record file" in reasons["notes.txt"]
+    assert (out / "set_aside" / "notes.txt").read_text() == "mine"
+    records = list(store.records())
+    assert [r["key"] for r in records] == [KEY]
+    assert summarize(one_run, records)["done"] == 1
+
+
+def test_setting_aside_never_overwrites(one_run, stored, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(stored, out)
+    for text in ("", "{"):
+        (out / "runs" / f"{KEY}.json").write_text(text)
+        ResultStore(out, one_run)
+    assert (out / "set_aside" / f"{KEY}.json").read_text() == ""
+    assert (out / "set_aside" / f"{KEY}.json.1").read_text() == "{"
+
+
+def test_an_unreadable_manifest_is_set_aside_and_rebuilt(one_run, stored, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(stored, out)
+    (out / "sweep.json").write_text("[1, 2")
+    store = ResultStore(out, one_run)
+    assert store.done() == {KEY, "000001_lyapunov"}
+    assert (out / "set_aside" / "sweep.json").read_text() == "[1, 2"
+    assert json.loads((out / "sweep.json").read_text())["digest"] == one_run.digest
+
+
+def test_leftover_temporary_files_of_a_killed_run_are_removed(one_run, stored, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(stored, out)
+    dead = out / "runs" / f".{KEY}.json.99999999-abcd.tmp"  # pid beyond pid_max: not alive
+    dead.write_text("{")
+    live = out / "runs" / f".{KEY}.json.1-abcd.tmp"  # pid 1 is alive: another run's, kept
+    live.write_text("{")
+    store = ResultStore(out, one_run)
+    assert not dead.exists() and live.exists()
+    assert dead in store.removed and store.done() == {KEY, "000001_lyapunov"}
