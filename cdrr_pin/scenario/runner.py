@@ -290,9 +290,14 @@ def check_cases(
             alloc.reset()
             v0 = np.zeros(robot.nv)
             tau = controller.torque(0.0, q0, v0, traj.q[0], traj.v[0], traj.a[0])
-            first = alloc.solve(robot.structure_matrix(q0), tau)
-            controller.reset()
-            alloc.reset()
+            try:
+                first = alloc.solve(robot.structure_matrix(q0), tau)
+            except CdrrError as exc:
+                problems.append(f"{label}: the allocation at t = 0: {type(exc).__name__}: {exc}")
+                continue
+            finally:
+                controller.reset()
+                alloc.reset()
             if not first.ok:  # strict allocators raised above: the run goes on, say so
                 notes.append(
                     f"{label}: the allocation at t = 0 is {first.status} (residual "
