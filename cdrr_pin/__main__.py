@@ -2,6 +2,10 @@
 
 import sys
 
-from cdrr_pin.cli import main
+try:
+    from cdrr_pin.cli import main
+except KeyboardInterrupt:  # Ctrl-C while the library is still being imported
+    print("cdrr-pin: interrupted", file=sys.stderr)
+    sys.exit(130)
 
 sys.exit(main())

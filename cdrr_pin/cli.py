@@ -115,8 +115,12 @@ def _register_later_commands(sub: argparse._SubParsersAction) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``cdrr-pin`` console script."""
-    parser = _build_parser()
-    args = parser.parse_args(argv)
+    try:  # an interruption at any moment, also while the parser is built, ends with rc 130
+        parser = _build_parser()
+        args = parser.parse_args(argv)
+    except KeyboardInterrupt:
+        print("cdrr-pin: interrupted", file=sys.stderr)
+        return 130
     handler: Handler | None = getattr(args, "handler", None)
     if handler is None:
         parser.print_help()

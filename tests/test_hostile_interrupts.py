@@ -1,0 +1,160 @@
+"""Interrupts at awkward moments: real signals sent to real ``cdrr-pin`` processes.
+
+Before, a Ctrl-C in the first seconds of a sweep, while the workers were still starting, ended
+in a raw BrokenProcessPool (rc 1), and a SIGKILL of the parent left its workers running and
+left ``.staging-*`` directories and ``.tmp`` files that later runs never cleaned up. Now: an
+interrupt at any moment ends with rc 130 and the same message, workers never outlive their
+parent, and a rerun removes what a killed run left.
+
+Each test starts the command in its own process group with SIGINT at its default disposition
+and sends SIGINT to the whole group, as a terminal's Ctrl-C does. The moments are found by
+polling for markers (files, worker processes), never by sleeping a fixed time.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+
+import pytest
+from hostile_inputs import (
+    ROOT,
+    SWEEPS,
+    alive,
+    poll,
+    short_data,
+    start_cli,
+    worker_pids,
+    write_scenario,
+)
+
+pytestmark = pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads /proc")
+
+SMALL = SWEEPS / "small.toml"
+SWEEP_MESSAGE = re.compile(r"interrupted: \d+/8 runs stored; rerun the same command to finish")
+
+
+def sweep_cmd(out) -> list[str]:
+    return ["sweep", str(SMALL), "--out", str(out), "--workers", "2", "--no-figures"]
+
+
+def finish(proc, timeout: float = 120.0) -> str:
+    _, err = proc.communicate(timeout=timeout)
+    return err
+
+
+def no_worker_survives(pids: list[int]) -> None:
+    poll(lambda: not any(alive(p) for p in pids), timeout=30.0)
+
+
+MOMENTS = {
+    # the parent has opened the store and is compiling / checking (no worker yet)
+    "store opened": lambda proc, out: (out / "sweep.json").exists(),
+    # a worker process exists: the interrupt lands while workers start
+    "worker start-up": lambda proc, out: worker_pids(proc.pid),
+    # runs are being stored
+    "first record": lambda proc, out: list((out / "runs").glob("*.json")),
+}
+
+
+@pytest.mark.parametrize("moment", list(MOMENTS))
+def test_sweep_ctrl_c_at_any_moment_gives_rc_130_and_the_same_message(tmp_path, moment):
+    out = tmp_path / "out"
+    proc = start_cli(sweep_cmd(out), ROOT)
+    seen: list[int] = []
+
+    def marker():
+        seen.extend(p for p in worker_pids(proc.pid) if p not in seen)
+        return proc.poll() is not None or MOMENTS[moment](proc, out)
+
+    poll(marker)
+    seen.extend(p for p in worker_pids(proc.pid) if p not in seen)
+    os.killpg(proc.pid, signal.SIGINT)
+    err = finish(proc)
+    assert proc.returncode == 130, err
+    assert SWEEP_MESSAGE.search(err), err
+    assert "Traceback" not in err and "BrokenProcessPool" not in err, err
+    no_worker_survives(seen)
+    assert not list(out.rglob("*.tmp"))
+
+
+def test_sweep_after_an_interrupt_at_start_up_completes_on_rerun(tmp_path):
+    out = tmp_path / "out"
+    proc = start_cli(sweep_cmd(out), ROOT)
+    poll(lambda: proc.poll() is not None or worker_pids(proc.pid))
+    os.killpg(proc.pid, signal.SIGINT)
+    assert finish(proc) and proc.returncode == 130
+    rerun = start_cli(sweep_cmd(out), ROOT)
+    err = finish(rerun, timeout=300.0)
+    assert rerun.returncode == 0, err
+    assert len(list((out / "runs").glob("*.json"))) == 8
+
+
+def test_sigkill_of_the_parent_takes_the_workers_and_a_rerun_cleans_up(tmp_path):
+    out = tmp_path / "out"
+    proc = start_cli(sweep_cmd(out), ROOT)
+    pids = poll(
+        lambda: proc.poll() is None and len(worker_pids(proc.pid)) == 2 and worker_pids(proc.pid)
+    )
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.communicate(timeout=60)
+    no_worker_survives(pids)  # the kernel killed them with their parent
+    # what a killed run can leave: a temporary record and a staging directory (dead pid)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    tmp = out / "runs" / ".000003_lyapunov.json.99999999-x1.tmp"
+    tmp.write_text('{"key": "000003_lyap')
+    staging = out / ".staging-99999999-abc"
+    staging.mkdir()
+    (staging / "a.npz").write_bytes(b"PK")
+    rerun = start_cli(sweep_cmd(out), ROOT)
+    err = finish(rerun, timeout=300.0)
+    assert rerun.returncode == 0, err
+    assert not tmp.exists() and not staging.exists()
+    assert f"removed {tmp}" in err
+    assert len(list((out / "runs").glob("*.json"))) == 8
+
+
+def long_scenario(tmp_path):
+    data = short_data()
+    data["duration"] = 3.0  # [s]: long enough to be interrupted while it runs
+    return write_scenario(tmp_path, data)
+
+
+RUN_MOMENTS = {
+    "checks": lambda proc, out: out.exists(),  # out is created, the cases are being checked
+    "worker start-up": lambda proc, out: worker_pids(proc.pid),
+}
+
+
+@pytest.mark.parametrize("moment", list(RUN_MOMENTS))
+def test_run_ctrl_c_at_any_moment_gives_rc_130(tmp_path, moment):
+    path = long_scenario(tmp_path)
+    out = tmp_path / "out"
+    proc = start_cli(["run", str(path), "--out", str(out), "--workers", "2"], ROOT)
+    seen: list[int] = []
+
+    def marker():
+        seen.extend(p for p in worker_pids(proc.pid) if p not in seen)
+        return proc.poll() is not None or RUN_MOMENTS[moment](proc, out)
+
+    poll(marker)
+    os.killpg(proc.pid, signal.SIGINT)
+    err = finish(proc)
+    assert proc.returncode == 130, err
+    assert err.strip().endswith("cdrr-pin run: interrupted"), err
+    assert "Traceback" not in err, err
+    no_worker_survives(seen)
+    assert not list(out.glob("*.npz")) and not list(out.glob(".*.tmp"))
+
+
+def test_sigterm_stops_run_like_ctrl_c(tmp_path):
+    path = long_scenario(tmp_path)
+    out = tmp_path / "out"
+    proc = start_cli(["run", str(path), "--out", str(out), "--workers", "1"], ROOT)
+    pids = poll(lambda: proc.poll() is not None or worker_pids(proc.pid))
+    proc.send_signal(signal.SIGTERM)  # to the parent only, as a job scheduler does
+    err = finish(proc)
+    assert proc.returncode == 130 and "cdrr-pin run: interrupted" in err, err
+    if isinstance(pids, list):
+        no_worker_survives(pids)
