@@ -2,10 +2,10 @@
 
 Protocol: frames of an 8-byte little-endian length and a pickle, on two pipes the parent passes
 by file descriptor (the worker's stdout and stderr stay the parent's, for warnings). The first
-frame from the parent is ``{"path": sys.path}``; then each frame is ``(fn, arg)`` and the answer
-is ``("ok", value)`` or ``("error", exception)``, preceded by any number of
-``("progress", item)`` frames that ``fn`` sent through :func:`cdrr_pin.executor.report`. End of
-input: the worker exits.
+frame from the parent is ``{"path": sys.path}``, answered by ``("ready", pid)``; then each
+frame is ``(fn, arg)`` and the answer is ``("ok", value)`` or ``("error", exception)``,
+preceded by any number of ``("progress", item)`` frames that ``fn`` sent through
+:func:`cdrr_pin.executor.report`. End of input: the worker exits.
 
 The worker is started in its own session, so a Ctrl-C typed at the terminal (sent to the
 foreground process group) never reaches it: the parent alone decides what an interruption
@@ -90,6 +90,7 @@ def main(argv: list[str]) -> int:
     from cdrr_pin import executor
 
     executor._set_reporter(lambda item: send_frame(wout, ("progress", item)))
+    send_frame(wout, ("ready", os.getpid()))
     while True:
         try:
             raw = recv_frame(rin)

@@ -141,9 +141,17 @@ class _Worker:
         finally:
             os.close(to_child_r)
             os.close(from_child_w)
+        self.ready = False
         self.send: IO[bytes] = os.fdopen(to_child_w, "wb")
         self.recv: IO[bytes] = os.fdopen(from_child_r, "rb")
+
+    def handshake(self) -> None:
+        """Send the parent's sys.path; wait until the worker is ready (EOFError: it died)."""
         send_frame(self.send, {"path": list(sys.path)})
+        kind, _ = recv_frame(self.recv)
+        if kind != "ready":
+            raise EOFError(f"worker {self.proc.pid} answered {kind!r} instead of 'ready'")
+        self.ready = True
 
     def kill(self) -> None:
         with contextlib.suppress(OSError):
@@ -200,8 +208,12 @@ class LocalExecutor(Executor):
                             if self._abandoned:
                                 fut.cancel()
                                 return
-                            worker = _Worker()
+                        worker = _Worker()
+                        with self._lock:
                             self._workers.add(worker)
+                            if self._abandoned:
+                                worker.kill()
+                        worker.handshake()  # outside the lock: abandon can kill it meanwhile
                     self._run_one(worker, fut, payload, label)
                 except (EOFError, OSError) as exc:
                     if worker is None:  # the worker could not even start
@@ -313,9 +325,9 @@ class LocalExecutor(Executor):
 
     @property
     def pids(self) -> list[int]:
-        """Process ids of the running workers (for tests and diagnostics)."""
+        """Process ids of the workers that are ready for tasks (for tests and diagnostics)."""
         with self._lock:
-            return [w.proc.pid for w in self._workers]
+            return [w.proc.pid for w in self._workers if w.ready]
 
 
 _ADDRESS = re.compile(r"^(tcp|tls|ucx|inproc|ws|wss)://[^\s/]+(:\d+)?/?$")

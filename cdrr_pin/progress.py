@@ -56,7 +56,7 @@ class RunProgress:
             dynamic_ncols=True,
             mininterval=0.2,
             bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s "
-            "[{elapsed}<{remaining}, {rate_fmt}]{postfix}",
+            "[{elapsed}<{remaining}]{postfix}",
             leave=True,
         )
         self._postfix()

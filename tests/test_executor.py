@@ -1,0 +1,173 @@
+"""The executor layer shared by run, reproduce and sweep: local workers and a Dask cluster."""
+
+from __future__ import annotations
+
+import io
+import os
+import signal
+import time
+
+import numpy as np
+import pytest
+from hostile_inputs import SWEEPS, alive, short_data
+
+from cdrr_pin.cli import main
+from cdrr_pin.errors import ScenarioError, WorkerDied
+from cdrr_pin.executor import DaskExecutor, LocalExecutor, report
+from cdrr_pin.progress import RunProgress
+from cdrr_pin.scenario.config import parse_scenario
+from cdrr_pin.scenario.runner import Task, case_durations, run_cases
+from cdrr_pin.sim import SimResult
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+def _reporting(n: int) -> int:
+    for i in range(n):
+        report(("k", i))
+    return n
+
+
+def _fails(message: str) -> None:
+    raise ScenarioError("f.toml", "k", message)
+
+
+def _dies(code: int) -> None:
+    os._exit(code)
+
+
+def _pid(_: object) -> int:
+    time.sleep(0.2)
+    return os.getpid()
+
+
+def _sleep(seconds: float) -> float:
+    time.sleep(seconds)
+    return seconds
+
+
+def test_local_executor_runs_reports_and_reraises():
+    with LocalExecutor(2) as ex:
+        handles = [ex.submit(_square, i) for i in range(6)]
+        assert [ex.result(h) for h in handles] == [i * i for i in range(6)]
+        assert ex.result(ex.submit(_reporting, 3)) == 3
+        assert ex.drain() == [("k", 0), ("k", 1), ("k", 2)]
+        with pytest.raises(ScenarioError, match="key 'k': boom"):
+            ex.result(ex.submit(_fails, "boom"))
+        pids = {ex.result(ex.submit(_pid, None)) for _ in range(4)}
+        assert os.getpid() not in pids and 1 <= len(pids) <= 2
+
+
+def test_a_dying_worker_is_named_and_replaced():
+    with LocalExecutor(1) as ex:
+        with pytest.raises(WorkerDied, match="exit code 7"):
+            ex.result(ex.submit(_dies, 7))
+        assert ex.result(ex.submit(_square, 3)) == 9  # a new worker took over
+
+
+def test_abandon_kills_running_workers_at_once():
+    ex = LocalExecutor(2)
+    handles = [ex.submit(_sleep, 60.0) for _ in range(3)]
+    deadline = time.monotonic() + 60
+    while len(ex.pids) < 2 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    pids = ex.pids
+    ex.abandon()
+    for p in pids:
+        deadline = time.monotonic() + 30
+        while alive(p) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert not alive(p)
+    assert all(h.done() for h in handles)
+
+
+def test_workers_ignore_a_ctrl_c_sent_to_them():
+    with LocalExecutor(1) as ex:
+        h = ex.submit(_sleep, 0.5)
+        deadline = time.monotonic() + 60
+        while not ex.pids and time.monotonic() < deadline:
+            time.sleep(0.01)
+        os.kill(ex.pids[0], signal.SIGINT)
+        assert ex.result(h) == 0.5
+
+
+@pytest.fixture(scope="module")
+def short():
+    return parse_scenario(short_data(), source="short.toml", base=SWEEPS)
+
+
+@pytest.fixture(scope="module")
+def local_results(short, tmp_path_factory):
+    out = tmp_path_factory.mktemp("local")
+    return out, run_cases(short, ["lyapunov", "ctl_comp"], out_dir=str(out), workers=2)
+
+
+class RecordingProgress(RunProgress):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.calls: list[tuple[str, float]] = []
+
+    def update(self, key, frac):
+        self.calls.append((key, frac))
+        super().update(key, frac)
+
+
+def test_progress_shows_simulated_time_within_a_case_and_the_cases(short):
+    stream = io.StringIO()
+    tasks = [Task("lyapunov", short, "lyapunov")]
+    bar = RecordingProgress("short", case_durations(tasks), stream=stream, enabled=True)
+    run_cases(short, ["lyapunov"], workers=1, progress=bar)
+    inside = [f for k, f in bar.calls if 0.0 < f < 1.0]
+    assert len(inside) >= 10 and inside == sorted(inside)  # the worker reported as it ran
+    last = stream.getvalue().split("\r")[-1]
+    assert "1/1 cases" in last and "0.2/0.2 sim s" in last and "100%" in last
+    # half of a 0.2 s case is 0.1 simulated seconds on the bar
+    half = RunProgress("h", {"a": 0.2, "b": 0.2}, stream=io.StringIO(), enabled=True)
+    half.update("a", 0.5)
+    half.finish("b")
+    assert half._bar.n == pytest.approx(0.3) and half.done == 1
+
+
+def test_progress_is_quiet_off_a_terminal(short):
+    stream = io.StringIO()
+    bar = RunProgress("short", {"lyapunov": 0.2}, stream=stream)
+    run_cases(short, ["lyapunov"], workers=1, progress=bar)
+    assert stream.getvalue() == ""
+
+
+def test_run_on_a_dask_cluster_gives_the_local_results(short, local_results, tmp_path, capsys):
+    import distributed  # not skipped: .ci/run installs the dask extra
+
+    local_out, local = local_results
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        with DaskExecutor(cluster.scheduler_address) as ex:
+            remote = run_cases(short, ["lyapunov", "ctl_comp"], out_dir=str(tmp_path), executor=ex)
+        path = tmp_path / "s.toml"
+        from hostile_inputs import dump_toml
+
+        path.write_text(dump_toml(short_data()))
+        code = main(
+            [
+                "run",
+                str(path),
+                "--out",
+                str(tmp_path / "cli"),
+                "--scheduler",
+                cluster.scheduler_address,
+            ]
+        )
+    assert code == 0, capsys.readouterr().err
+    for name in ("lyapunov", "ctl_comp"):
+        a = SimResult.load(local_out / f"{name}.npz")
+        for other in (tmp_path / f"{name}.npz", tmp_path / "cli" / f"{name}.npz"):
+            b = SimResult.load(other)
+            for field in ("t", "q", "v", "tensions", "tau_cmd", "status"):
+                np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+        timing = ("us_per_step",)  # wall-clock, not a result
+        assert {k: v for k, v in remote[name].metrics.items() if k not in timing} == {
+            k: v for k, v in local[name].metrics.items() if k not in timing
+        }
