@@ -81,3 +81,31 @@ def test_non_physical_urdf_magnitudes_are_refused(tmp_path, what, limit):
         load_robot(path, resources.paper_cables())
     message = str(info.value)
     assert str(path) in message and limit in message and "joint '" in message
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "limit"),
+    [
+        ("uncertainty.windows[0].mass_scale", 1e300, "1000"),
+        ("disturbance.amplitude", 1e300, "1e+06 N"),
+        ("disturbance.amplitude", [1.0, -1e7, 1.0, 1.0], "1e+06 N"),
+    ],
+)
+def test_non_physical_scenario_magnitudes_are_refused(key, value, limit):
+    from hostile_inputs import SWEEPS, set_key, short_data
+
+    from cdrr_pin.errors import ScenarioError
+    from cdrr_pin.scenario.config import parse_scenario
+
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(set_key(short_data(), key, value), source="big.toml", base=SWEEPS)
+    message = str(info.value)
+    assert "big.toml" in message and key.split("[")[0] in message and limit in message
+
+
+def test_a_mass_scale_beyond_a_physical_arm_is_refused(paper_robot):
+    from cdrr_pin.errors import InvalidArgument
+
+    with pytest.raises(InvalidArgument, match=f"limit of {MAX_MASS:g} kg") as info:
+        paper_robot.with_mass_scale(1e300)
+    assert "1e+300" in str(info.value)

@@ -279,6 +279,12 @@ class CableRobot:
             ) from None
         if not np.isfinite(s) or s <= 0.0:
             raise InvalidArgument(f"mass scale must be a finite number > 0, got {scale!r}")
+        heaviest = max(float(self.model.inertias[i].mass) for i in range(len(self.model.inertias)))
+        if s * heaviest > MAX_MASS:
+            raise InvalidArgument(
+                f"mass scale {s:g} makes the heaviest link {s * heaviest:g} kg, beyond the "
+                f"limit of {MAX_MASS:g} kg for a physical arm"
+            )
         model = self.model.copy()
         for i in range(len(model.inertias)):
             old = model.inertias[i]

@@ -57,6 +57,11 @@ _SIM = {"dt", "integrator", "cable_update", "allocator", "allocator_options"}
 _DIST = {"kind", "amplitude", "frequency", "start", "end"}
 _METRICS = {"track_from", "tension_from"}
 _CASE = {"name", "controller", "uncertainty", "disturbance", "same_as", "allocator"}
+#: Largest disturbance amplitude [N] (the cable set's largest tension bound).
+MAX_DISTURBANCE = 1e6  # [N]
+#: Largest plant mass factor [-]: a thousand times the model's masses is no longer uncertainty.
+MAX_MASS_SCALE = 1e3
+
 #: Allocator options that are not numbers (every other option must be a number or a list).
 ALLOCATOR_OPTION_KINDS = {
     "fallback": "bool",
@@ -410,7 +415,9 @@ def parse_scenario(
         end = r.number(w, "end", f"{key}.end", low=0.0)
         if end <= start:
             raise r.fail(f"{key}.end", f"expected end > start = {start:g}, got {end:g}")
-        scale = r.number(w, "mass_scale", f"{key}.mass_scale", low=0.0, strict_low=True)
+        scale = r.number(
+            w, "mass_scale", f"{key}.mass_scale", low=0.0, strict_low=True, high=MAX_MASS_SCALE
+        )
         windows.append((start, end, scale))
 
     dist = r.table(data, "disturbance", _DIST)
@@ -422,8 +429,16 @@ def parse_scenario(
         amplitude: float | tuple[float, ...]
         if isinstance(amp_raw, list):
             amplitude = r.numbers(amp_raw, "disturbance.amplitude")
+            worst = max((abs(a) for a in amplitude), default=0.0)
         else:
             amplitude = r.number(dist, "amplitude", "disturbance.amplitude")
+            worst = abs(amplitude)
+        if worst > MAX_DISTURBANCE:
+            raise r.fail(
+                "disturbance.amplitude",
+                f"expected |amplitude| <= {MAX_DISTURBANCE:g} N (a physical cable force), "
+                f"got {amp_raw!r}",
+            )
         start = r.number(dist, "start", "disturbance.start", low=0.0)
         end = r.number(dist, "end", "disturbance.end", low=0.0)
         if end <= start:

@@ -217,6 +217,13 @@ def check_size(s: Scenario, robot: CableRobot, duration: float | None = None) ->
                 f"{s.duration:g} s ({s.source}): give at most {s.duration:g} s"
             )
     seconds = s.duration  # the plan covers the whole scenario, whatever is simulated
+    check_record_size(  # the planner's knots (q, the hand and their spline at each)
+        seconds / s.planner.plan_dt,
+        robot.nq,
+        0,
+        extra_per_step=_TRAJECTORY_ARRAYS * max(robot.nq, 3),
+        what=f"{s.source}: duration {seconds:g} s at trajectory.plan_dt = {s.planner.plan_dt:g} s",
+    )
     check_record_size(
         seconds / s.dt,
         robot.nq,

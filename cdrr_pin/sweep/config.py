@@ -42,7 +42,13 @@ from typing import Any
 
 from cdrr_pin._toml import read_toml
 from cdrr_pin.errors import ScenarioError
-from cdrr_pin.scenario.config import Scenario, load_scenario, paper_scenario_path
+from cdrr_pin.scenario.config import (
+    MAX_DISTURBANCE,
+    MAX_MASS_SCALE,
+    Scenario,
+    load_scenario,
+    paper_scenario_path,
+)
 
 _TOP = {
     "name",
@@ -58,8 +64,8 @@ _TOP = {
 #: Sampled parameters and the open/closed range of values they accept.
 PARAMETERS: dict[str, tuple[float, float, bool, str]] = {
     # name: (low, high, low is strict, units)
-    "mass_scale": (0.0, math.inf, True, "-"),
-    "disturbance_amplitude": (-math.inf, math.inf, False, "N"),
+    "mass_scale": (0.0, MAX_MASS_SCALE, True, "-"),
+    "disturbance_amplitude": (-MAX_DISTURBANCE, MAX_DISTURBANCE, False, "N"),
     "disturbance_start": (0.0, math.inf, False, "s"),
     "disturbance_length": (0.0, math.inf, True, "s"),
     "kp_scale": (0.0, math.inf, True, "-"),
@@ -159,7 +165,8 @@ def _check_range(source: str, full: str, name: str, value: float) -> None:
     low, high, strict, units = PARAMETERS[name]
     if (value <= low if strict else value < low) or value > high:
         rel = ">" if strict else ">="
-        raise _fail(source, full, f"{name} must be {rel} {low:g} [{units}], got {value:g}")
+        upper = f" and <= {high:g}" if math.isfinite(high) else ""
+        raise _fail(source, full, f"{name} must be {rel} {low:g}{upper} [{units}], got {value:g}")
 
 
 def _parameter(source: str, name: str, table: Any) -> ParameterSpec:
