@@ -33,6 +33,7 @@ import struct
 import subprocess
 import sys
 import threading
+import uuid
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Collection, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future
@@ -44,10 +45,11 @@ from cdrr_pin._worker import recv_frame, send_frame
 from cdrr_pin.errors import InvalidArgument, WorkerDied
 
 _reporter: Callable[[Any], None] | None = None
+_task_reporter = threading.local()  # a Dask worker runs tasks in threads: one per thread
 
 
 def _set_reporter(fn: Callable[[Any], None] | None) -> None:
-    """Where :func:`report` sends (set by the worker process; None: nowhere)."""
+    """Where :func:`report` sends in this process (set by the local worker; None: nowhere)."""
     global _reporter
     _reporter = fn
 
@@ -55,10 +57,11 @@ def _set_reporter(fn: Callable[[Any], None] | None) -> None:
 def report(item: Any) -> None:
     """Send a progress item (picklable, small) from a running task to its executor.
 
-    Does nothing outside a local worker (in the parent, or on a Dask worker).
+    Does nothing outside a task (in the calling process, for instance).
     """
-    if _reporter is not None:
-        _reporter(item)
+    fn = getattr(_task_reporter, "fn", None) or _reporter
+    if fn is not None:
+        fn(item)
 
 
 class Executor(ABC):
@@ -348,6 +351,26 @@ def check_scheduler_address(address: object) -> str:
     return address.strip()
 
 
+def _dask_task(packed: tuple[Callable[[Any], Any], Any, str]) -> Any:
+    """Run ``fn(arg)`` on a Dask worker, its :func:`report` items sent to a Dask queue."""
+    import distributed
+
+    fn, arg, queue_name = packed
+    channel = distributed.Queue(queue_name)
+
+    def put(item: Any) -> None:
+        try:
+            channel.put(item)
+        except Exception:  # progress is best effort; it never fails the task
+            pass
+
+    _task_reporter.fn = put
+    try:
+        return fn(arg)
+    finally:
+        _task_reporter.fn = None
+
+
 class DaskExecutor(Executor):
     """The workers of a Dask distributed cluster, through ``distributed.Client``.
 
@@ -384,12 +407,14 @@ class DaskExecutor(Executor):
                     f"cannot reach the Dask scheduler at {address!r}: {exc}"
                 ) from None
         self.client = client
+        self._queue_name = f"cdrr-pin-progress-{uuid.uuid4().hex}"
+        self._queue = distributed.Queue(self._queue_name, client=client)
         threads = client.nthreads()
         self.slots = max(1, sum(threads.values()))
         self._workers = len(threads)
 
     def submit(self, fn: Callable[[Any], Any], arg: Any) -> Any:
-        return self.client.submit(fn, arg, pure=False)
+        return self.client.submit(_dask_task, (fn, arg, self._queue_name), pure=False)
 
     def wait(self, handles: Collection[Any], timeout: float) -> tuple[set[Any], set[Any]]:
         try:
@@ -406,6 +431,12 @@ class DaskExecutor(Executor):
     def cancel(self, handles: Collection[Any]) -> None:
         if handles and self.client is not None:
             self.client.cancel(list(handles))
+
+    def drain(self) -> list[Any]:
+        try:
+            return list(self._queue.get(batch=True))
+        except Exception:  # the scheduler went away: the caller sees it in wait/result
+            return []
 
     def describe(self) -> str:
         return (

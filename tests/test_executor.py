@@ -145,7 +145,18 @@ def test_run_on_a_dask_cluster_gives_the_local_results(short, local_results, tmp
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster:
         with DaskExecutor(cluster.scheduler_address) as ex:
-            remote = run_cases(short, ["lyapunov", "ctl_comp"], out_dir=str(tmp_path), executor=ex)
+            assert ex.result(ex.submit(_reporting, 3)) == 3
+            assert ex.drain() == [("k", 0), ("k", 1), ("k", 2)]  # progress from the cluster
+            durations = {"lyapunov": 0.2, "ctl_comp": 0.2}
+            bar = RecordingProgress("short", durations, stream=io.StringIO(), enabled=True)
+            remote = run_cases(
+                short,
+                ["lyapunov", "ctl_comp"],
+                out_dir=str(tmp_path),
+                executor=ex,
+                progress=bar,
+            )
+            assert [f for _, f in bar.calls if 0.0 < f < 1.0]  # moved within the cases
         path = tmp_path / "s.toml"
         from hostile_inputs import dump_toml
 
