@@ -211,6 +211,11 @@ def check_size(s: Scenario, robot: CableRobot, duration: float | None = None) ->
             raise InvalidArgument(
                 f"--duration must be a finite number of seconds > 0, got {duration!r}"
             )
+        if duration < s.dt:
+            raise InvalidArgument(
+                f"--duration {duration:g} s is shorter than one time step dt = {s.dt:g} s "
+                f"({s.source}): give at least {s.dt:g} s"
+            )
         if duration > s.duration:
             raise InvalidArgument(
                 f"--duration {duration:g} s is longer than the scenario's duration "
