@@ -185,7 +185,9 @@ class LocalExecutor(Executor):
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise InvalidArgument(f"workers must be an integer >= 1, got {workers!r}")
         self.slots = n
-        self._tasks: queue.SimpleQueue[tuple[Future[Any], bytes, str] | None] = queue.SimpleQueue()
+        self._tasks: queue.SimpleQueue[tuple[Future[Any], Any, Any, str] | None] = (
+            queue.SimpleQueue()
+        )
         self._events: queue.SimpleQueue[Any] = queue.SimpleQueue()
         self._threads: list[threading.Thread] = []
         self._workers: set[_Worker] = set()
@@ -202,9 +204,20 @@ class LocalExecutor(Executor):
                     if item is not None:
                         item[0].cancel()
                     return
-                fut, payload, label = item
+                fut, fn, arg, label = item
+                del item
                 if not fut.set_running_or_notify_cancel():
                     continue
+                try:  # pickled here, when it runs: queued tasks hold references, not copies
+                    data = pickle.dumps((fn, arg), protocol=pickle.HIGHEST_PROTOCOL)
+                except Exception as exc:
+                    fut.set_exception(
+                        InvalidArgument(f"cannot send {fn!r} to a worker process: {exc}")
+                    )
+                    continue
+                del fn, arg
+                payload = struct.pack("<Q", len(data)) + data
+                del data
                 try:
                     if worker is None:
                         with self._lock:
@@ -257,13 +270,8 @@ class LocalExecutor(Executor):
         if self._closed:
             raise InvalidArgument("this executor is closed")
         fut: Future[Any] = Future()
-        try:
-            data = pickle.dumps((fn, arg), protocol=pickle.HIGHEST_PROTOCOL)
-        except Exception as exc:
-            raise InvalidArgument(f"cannot send {fn!r} to a worker process: {exc}") from None
-        payload = struct.pack("<Q", len(data)) + data
         label = str(getattr(arg, "key", None) or getattr(fn, "__name__", "a task"))
-        self._tasks.put((fut, payload, label))
+        self._tasks.put((fut, fn, arg, label))
         if len(self._threads) < self.slots:
             t = threading.Thread(target=self._serve, name="cdrr-worker", daemon=True)
             self._threads.append(t)

@@ -115,3 +115,11 @@ def test_load_robot_checks_its_argument_types(kwargs, name):
     with pytest.raises(InvalidArgument, match=f"^{name} must be") as info:
         load_robot(**kwargs)
     assert repr(next(iter(kwargs.values()))) in str(info.value)
+
+
+def test_a_planning_step_too_fine_for_memory_names_plan_dt():
+    data = set_key(short_data(), "trajectory.plan_dt", 1e-300)
+    s = parse_scenario(data, source="fine.toml", base=SWEEPS)
+    with pytest.raises(SizeError, match=r"trajectory\.plan_dt = 1e-300 s") as info:
+        check_size(s, build_robot(s))
+    assert "raise trajectory.plan_dt" in str(info.value) and "GB" in str(info.value)

@@ -222,13 +222,6 @@ def check_size(s: Scenario, robot: CableRobot, duration: float | None = None) ->
                 f"{s.duration:g} s ({s.source}): give at most {s.duration:g} s"
             )
     seconds = s.duration  # the plan covers the whole scenario, whatever is simulated
-    check_record_size(  # the planner's knots (q, the hand and their spline at each)
-        seconds / s.planner.plan_dt,
-        robot.nq,
-        0,
-        extra_per_step=_TRAJECTORY_ARRAYS * max(robot.nq, 3),
-        what=f"{s.source}: duration {seconds:g} s at trajectory.plan_dt = {s.planner.plan_dt:g} s",
-    )
     check_record_size(
         seconds / s.dt,
         robot.nq,
@@ -236,10 +229,26 @@ def check_size(s: Scenario, robot: CableRobot, duration: float | None = None) ->
         extra_per_step=_TRAJECTORY_ARRAYS * max(robot.nq, 3),
         what=f"{s.source}: duration {seconds:g} s at dt = {s.dt:g} s",
     )
+    check_record_size(  # the planner's knots (q, the hand and their spline at each)
+        seconds / s.planner.plan_dt,
+        robot.nq,
+        0,
+        extra_per_step=_TRAJECTORY_ARRAYS * max(robot.nq, 3),
+        what=f"{s.source}: duration {seconds:g} s at trajectory.plan_dt = {s.planner.plan_dt:g} s",
+        change="shorten the scenario's duration or raise trajectory.plan_dt",
+    )
+
+
+def plan_key(s: Scenario) -> tuple[Any, ...]:
+    """What a scenario's reference depends on (scenarios with equal keys share one plan)."""
+    model = (s.urdf, s.cables, s.hand_frame, s.joints, s.q0)
+    return (*model, s.path, s.planner, s.jla, s.duration, s.dt)
 
 
 def check_cases(
-    checks: Iterable[tuple[str, Scenario, str, str | None]], duration: float | None = None
+    checks: Iterable[tuple[str, Scenario, str, str | None]],
+    duration: float | None = None,
+    plans: dict[tuple[Any, ...], JointTrajectory] | None = None,
 ) -> list[str]:
     """Check every case before the first one starts; report all the problems at once.
 
@@ -253,6 +262,11 @@ def check_cases(
     paper's runs do in their first milliseconds, when the reference starts moving and the arm
     is at rest): it is returned as a note.
 
+    Args:
+        checks: (label, scenario, case name, allocator override) of each case.
+        duration: The simulated time asked for [s] (default: each scenario's).
+        plans: Filled with the references planned, by :func:`plan_key` (for reuse).
+
     Returns:
         Notes: the cases whose first allocation is infeasible, with status and residual.
 
@@ -263,7 +277,7 @@ def check_cases(
 
     problems: list[str] = []
     notes: list[str] = []
-    plans: dict[tuple[Any, ...], JointTrajectory] = {}
+    plans = {} if plans is None else plans
     source = None
     for key_label, s, name, allocator in checks:
         source = source or s.source
@@ -279,8 +293,7 @@ def check_cases(
                 build_disturbance(s).values(np.array([d.start]), robot.ncables)
             controller = build_controller(s, case.controller, robot)
             alloc = build_allocator(s, robot, allocator or case.allocator)
-            key: tuple[Any, ...] = (s.urdf, s.cables, s.hand_frame, s.joints, s.q0)
-            key = (*key, s.path, s.planner, s.jla, s.duration, s.dt)
+            key = plan_key(s)
             if key not in plans:
                 plans[key] = build_trajectory(s, robot)
             traj = plans[key]
@@ -343,6 +356,7 @@ class _Job:
     task: Task
     duration: float | None
     keep: bool
+    trajectory: JointTrajectory | None = None  # planned by the caller (else in the worker)
 
     @property
     def key(self) -> str:
@@ -365,7 +379,12 @@ def _run_job(job: _Job) -> CaseResult:
     t = job.task
     spec = t.scenario.case(t.case)
     result = simulate(
-        t.scenario, spec, allocator=t.allocator, duration=job.duration, progress=progress
+        t.scenario,
+        spec,
+        allocator=t.allocator,
+        duration=job.duration,
+        progress=progress,
+        trajectory=job.trajectory,
     )
     metrics = case_metrics(t.scenario, result)
     wall = time.perf_counter() - started
@@ -397,7 +416,8 @@ def run_tasks(
         if k not in seen:
             seen.add(k)
             checks.append((t.key, t.scenario, t.case, t.allocator))
-    notes = check_cases(checks, duration)
+    plans: dict[tuple[Any, ...], JointTrajectory] = {}
+    notes = check_cases(checks, duration, plans)
     if notes:
         warnings.warn(
             f"{len(notes)} case(s) start with an infeasible allocation (recorded as such, "
@@ -413,7 +433,10 @@ def run_tasks(
     )
     results: dict[str, CaseResult] = {}
     try:
-        handles = {ex.submit(_run_job, _Job(t, duration, keep_results)): t for t in tasks}
+        handles = {
+            ex.submit(_run_job, _Job(t, duration, keep_results, plans.get(plan_key(t.scenario)))): t
+            for t in tasks
+        }
         pending = set(handles)
         while pending:
             finished, pending = ex.wait(pending, timeout=0.2)

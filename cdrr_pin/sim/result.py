@@ -71,7 +71,12 @@ def record_bytes(steps: float, nq: int, ncables: int, extra_per_step: int = 0) -
 
 
 def check_record_size(
-    steps: float, nq: int, ncables: int, extra_per_step: int = 0, what: str = "the run"
+    steps: float,
+    nq: int,
+    ncables: int,
+    extra_per_step: int = 0,
+    what: str = "the run",
+    change: str = "shorten the duration (--duration) or raise the time step (simulation.dt)",
 ) -> None:
     """Refuse a run whose records cannot fit in memory, before any work.
 
@@ -88,7 +93,7 @@ def check_record_size(
             what,
             f"{steps:.3g} steps and about {needed / 1e9:.3g} GB of memory",
             f"the {have / 1e9:.3g} GB available",
-            "shorten the duration (--duration) or raise the time step (simulation.dt)",
+            change,
         )
 
 

@@ -9,8 +9,8 @@ records are stored one file per run as they finish (:mod:`cdrr_pin.sweep.store`)
 resumes; :mod:`cdrr_pin.sweep.summary` gives the distributions per controller.
 """
 
-from cdrr_pin.sweep.config import ParameterSpec, Sweep, load_sweep, parse_sweep
 from cdrr_pin.executor import DaskExecutor, Executor, LocalExecutor, make_executor
+from cdrr_pin.sweep.config import ParameterSpec, Sweep, load_sweep, parse_sweep
 from cdrr_pin.sweep.runner import SweepOutcome, SweepProgress, run_sweep
 from cdrr_pin.sweep.samples import sample_parameters
 from cdrr_pin.sweep.store import ResultStore
