@@ -75,6 +75,21 @@ def _error_frame(exc: BaseException) -> tuple[str, BaseException]:
     return ("error", exc)
 
 
+def _load_main(path: str) -> None:
+    """Run the parent's main script as ``__mp_main__`` (its ``if __name__ == "__main__"``
+    block does not run) so that functions defined there can be unpickled."""
+    import runpy
+    import types
+
+    try:
+        namespace = runpy.run_path(path, run_name="__mp_main__")
+    except BaseException:  # the task then fails to load, with its own message
+        return
+    module = types.ModuleType("__mp_main__")
+    module.__dict__.update(namespace)
+    sys.modules["__mp_main__"] = sys.modules["__main__"] = module
+
+
 def main(argv: list[str]) -> int:
     """Serve tasks on the file descriptors ``argv[0]`` (in) and ``argv[1]`` (out)."""
     in_fd, out_fd, parent = int(argv[0]), int(argv[1]), int(argv[2])
@@ -87,6 +102,8 @@ def main(argv: list[str]) -> int:
     except EOFError:
         return 0
     sys.path[:] = list(init["path"])
+    if init.get("main_path"):  # tasks defined in the parent's script (as multiprocessing does)
+        _load_main(init["main_path"])
     from cdrr_pin import executor
 
     executor._set_reporter(lambda item: send_frame(wout, ("progress", item)))
@@ -96,6 +113,10 @@ def main(argv: list[str]) -> int:
             raw = recv_frame(rin)
         except EOFError:
             return 0
+        except Exception as exc:  # the frame was read whole: answer and serve on
+            err = RuntimeError(f"the worker cannot load this task: {type(exc).__name__}: {exc}")
+            send_frame(wout, _error_frame(err))
+            continue
         fn, arg = raw
         try:
             value = fn(arg)

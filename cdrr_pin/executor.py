@@ -120,6 +120,16 @@ class Executor(ABC):
             self.close()
 
 
+def _main_path() -> str | None:
+    """The parent's main script, when it is a script (not ``python -m`` nor interactive)."""
+    main = sys.modules.get("__main__")
+    spec = getattr(main, "__spec__", None)
+    if spec is not None and spec.name and (spec.name == "__main__" or "." in spec.name):
+        return None  # python -m pkg: nothing to load, as multiprocessing does
+    path = getattr(main, "__file__", None)
+    return str(path) if path and os.path.isfile(path) else None
+
+
 class _Worker:
     """One worker process and the pipes to it (owned by one serving thread)."""
 
@@ -150,7 +160,7 @@ class _Worker:
 
     def handshake(self) -> None:
         """Send the parent's sys.path; wait until the worker is ready (EOFError: it died)."""
-        send_frame(self.send, {"path": list(sys.path)})
+        send_frame(self.send, {"path": list(sys.path), "main_path": _main_path()})
         kind, _ = recv_frame(self.recv)
         if kind != "ready":
             raise EOFError(f"worker {self.proc.pid} answered {kind!r} instead of 'ready'")

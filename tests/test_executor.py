@@ -60,6 +60,15 @@ def test_local_executor_runs_reports_and_reraises():
         assert os.getpid() not in pids and 1 <= len(pids) <= 2
 
 
+def test_a_task_that_cannot_travel_is_named():
+    from cdrr_pin.errors import InvalidArgument
+
+    with LocalExecutor(1) as ex:
+        with pytest.raises(InvalidArgument, match="cannot send"):
+            ex.result(ex.submit(lambda x: x, 1))
+        assert ex.result(ex.submit(_square, 4)) == 16
+
+
 def test_a_dying_worker_is_named_and_replaced():
     with LocalExecutor(1) as ex:
         with pytest.raises(WorkerDied, match="exit code 7"):
