@@ -100,25 +100,12 @@ def build_allocator(s: Scenario, robot: CableRobot, name: str | None = None) -> 
 
 
 def preflight(s: Scenario, case: CaseSpec, allocator: str | None = None) -> None:
-    """Build everything a case needs except the plan, so that a bad file fails here, in the
-    calling process, with its message (not in a worker after seconds of planning), and
-    compile the simulation's kernels for it (:func:`cdrr_pin.sim.loop.warm_up`).
+    """Check one case as :func:`check_cases` does (build, plan, time step, first allocation).
 
     Raises:
-        CdrrError: Whatever building the robot, the initial state, the schedules, the
-            controller or the allocator raises (the message names the file or key).
+        ScenarioCheckFailed: What is wrong with the case (the message names the file or key).
     """
-    case = s.resolved(case)
-    robot = build_robot(s)
-    q0 = initial_configuration(s, robot)
-    build_plant(s, robot, case.uncertainty)
-    if case.disturbance:
-        d = s.disturbance
-        build_disturbance(s).values(np.array([d.start]), robot.ncables)
-    controller = build_controller(s, case.controller, robot)
-    alloc = build_allocator(s, robot, allocator or case.allocator)
-    # compiled here once, the kernels are loaded from numba's cache by the workers
-    warm_up(controller, alloc, robot, q0)
+    check_cases([(case.name, s, case.name, allocator)])
 
 
 @dataclass(frozen=True)
