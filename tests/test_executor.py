@@ -170,6 +170,21 @@ def test_run_on_a_dask_cluster_gives_the_local_results(short, local_results, tmp
         from hostile_inputs import dump_toml
 
         path.write_text(dump_toml(short_data()))
+        from cdrr_pin.scenario.reproduce import reproduce
+
+        paper = {}
+        for label, executor in (("local", None), ("dask", DaskExecutor(cluster.scheduler_address))):
+            paper[label] = reproduce(
+                tmp_path / f"paper_{label}",
+                duration=0.02,
+                figures=False,
+                workers=2,
+                executor=executor,
+                log=lambda line: None,
+                show_progress=False,
+            )
+            if executor is not None:
+                executor.close()
         code = main(
             [
                 "run",
@@ -181,6 +196,12 @@ def test_run_on_a_dask_cluster_gives_the_local_results(short, local_results, tmp
             ]
         )
     assert code == 0, capsys.readouterr().err
+    assert paper["dask"]["tables"] == paper["local"]["tables"]  # reproduce on the cluster
+    for name in ("6.1.1_lyapunov", "6.3_computed_torque_like_compensated"):
+        a = SimResult.load(tmp_path / "paper_local" / f"{name}.npz")
+        b = SimResult.load(tmp_path / "paper_dask" / f"{name}.npz")
+        np.testing.assert_array_equal(a.q, b.q)
+        np.testing.assert_array_equal(a.tensions, b.tensions)
     for name in ("lyapunov", "ctl_comp"):
         a = SimResult.load(local_out / f"{name}.npz")
         for other in (tmp_path / f"{name}.npz", tmp_path / "cli" / f"{name}.npz"):
