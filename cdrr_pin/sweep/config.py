@@ -43,7 +43,12 @@ from typing import Any
 from cdrr_pin._toml import read_toml
 from cdrr_pin.errors import ScenarioError
 from cdrr_pin.paper.scenario import paper_scenario_path
-from cdrr_pin.scenario.config import Scenario, load_scenario
+from cdrr_pin.scenario.config import (
+    MAX_DISTURBANCE,
+    MAX_MASS_SCALE,
+    Scenario,
+    load_scenario,
+)
 
 _TOP = {
     "name",
@@ -59,8 +64,8 @@ _TOP = {
 #: Sampled parameters and the open/closed range of values they accept.
 PARAMETERS: dict[str, tuple[float, float, bool, str]] = {
     # name: (low, high, low is strict, units)
-    "mass_scale": (0.0, math.inf, True, "-"),
-    "disturbance_amplitude": (-math.inf, math.inf, False, "N"),
+    "mass_scale": (0.0, MAX_MASS_SCALE, True, "-"),
+    "disturbance_amplitude": (-MAX_DISTURBANCE, MAX_DISTURBANCE, False, "N"),
     "disturbance_start": (0.0, math.inf, False, "s"),
     "disturbance_length": (0.0, math.inf, True, "s"),
     "kp_scale": (0.0, math.inf, True, "-"),
@@ -82,7 +87,10 @@ _REQUIRED: dict[str, set[str]] = {
     "grid": {"values"},
     "fixed": {"value"},
 }
-_LABEL = re.compile(r"^[A-Za-z0-9_.-]+$")
+_LABEL = re.compile(r"^[A-Za-z0-9_-][A-Za-z0-9_.-]*$")
+#: Largest number of runs (samples × controllers) of one sweep: one record file each, and
+#: the list of pending runs is built in memory.
+MAX_RUNS = 10_000_000
 #: Keys left out of the definition hash: they do not change any sample's result.
 _UNHASHED = ("name", "description", "samples")
 
@@ -157,7 +165,8 @@ def _check_range(source: str, full: str, name: str, value: float) -> None:
     low, high, strict, units = PARAMETERS[name]
     if (value <= low if strict else value < low) or value > high:
         rel = ">" if strict else ">="
-        raise _fail(source, full, f"{name} must be {rel} {low:g} [{units}], got {value:g}")
+        upper = f" and <= {high:g}" if math.isfinite(high) else ""
+        raise _fail(source, full, f"{name} must be {rel} {low:g}{upper} [{units}], got {value:g}")
 
 
 def _parameter(source: str, name: str, table: Any) -> ParameterSpec:
@@ -306,7 +315,7 @@ def parse_sweep(
                 source,
                 "controllers",
                 f"label {c!r} must use only letters, digits, "
-                f"'_', '.' and '-' (it names the result files)",
+                f"'_', '.' and '-', not starting with '.' (it names the result files)",
             )
     if len(set(ctrls)) != len(ctrls):
         raise _fail(source, "controllers", f"duplicate labels in {ctrls!r}")
@@ -320,6 +329,16 @@ def parse_sweep(
         raise _fail(source, "samples", f"expected an integer >= 1, got {samples}")
     if seed < 0:
         raise _fail(source, "seed", f"expected an integer >= 0, got {seed}")
+    runs = samples * len(ctrls)
+    if runs > MAX_RUNS:
+        from cdrr_pin.errors import SizeError
+
+        raise SizeError(
+            f"{source}: key 'samples' = {samples} with {len(ctrls)} controller(s)",
+            f"{runs:.3g} runs (one record file each)",
+            f"the {MAX_RUNS:,} runs a sweep may hold",
+            "lower samples, or split the study into several sweeps",
+        )
 
     duration = base.duration
     if "duration" in data:

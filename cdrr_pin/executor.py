@@ -1,0 +1,500 @@
+"""Where simulations run: local worker processes or a Dask cluster, behind one interface.
+
+``cdrr-pin run``, ``reproduce`` and ``sweep`` submit a picklable module-level function and its
+argument and wait for the first handles to finish; they never know which backend runs them::
+
+    with LocalExecutor(workers=2) as ex:              # all cores by default
+        ...
+    with DaskExecutor("tcp://10.0.0.5:8786") as ex:   # an existing cluster
+        ...
+
+A running task reports progress with :func:`report` (e.g. the simulated time of a long case);
+the caller collects it with :meth:`Executor.drain`.
+
+Local workers are processes of their own session (``python -m cdrr_pin._worker``): a Ctrl-C at
+the terminal reaches only the parent, at any moment, also while workers start. The parent
+decides: :meth:`Executor.abandon` kills the workers, :meth:`Executor.close` lets them finish
+their task and exit. Workers never outlive the parent: the kernel kills them when it dies
+(Linux), and each also watches its parent id.
+
+``pip install 'cdrr-pin[dask]'`` installs the Dask backend.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import os
+import pickle
+import queue
+import re
+import signal
+import struct
+import subprocess
+import sys
+import threading
+import uuid
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Collection, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future
+from concurrent.futures import wait as futures_wait
+from types import FrameType, TracebackType
+from typing import IO, Any
+
+from cdrr_pin._worker import recv_frame, send_frame
+from cdrr_pin.errors import InvalidArgument, WorkerDied
+
+_reporter: Callable[[Any], None] | None = None
+_task_reporter = threading.local()  # a Dask worker runs tasks in threads: one per thread
+
+
+def _set_reporter(fn: Callable[[Any], None] | None) -> None:
+    """Where :func:`report` sends in this process (set by the local worker; None: nowhere)."""
+    global _reporter
+    _reporter = fn
+
+
+def report(item: Any) -> None:
+    """Send a progress item (picklable, small) from a running task to its executor.
+
+    Does nothing outside a task (in the calling process, for instance).
+    """
+    fn = getattr(_task_reporter, "fn", None) or _reporter
+    if fn is not None:
+        fn(item)
+
+
+class Executor(ABC):
+    """Runs ``fn(arg)`` somewhere and reports when it is done.
+
+    Attributes:
+        slots: How many tasks can progress at once (processes or worker threads).
+    """
+
+    slots: int = 1
+
+    @abstractmethod
+    def submit(self, fn: Callable[[Any], Any], arg: Any) -> Any:
+        """Start ``fn(arg)``; return a handle for :meth:`wait` and :meth:`result`."""
+
+    @abstractmethod
+    def wait(self, handles: Collection[Any], timeout: float) -> tuple[set[Any], set[Any]]:
+        """Wait up to ``timeout`` [s] for at least one handle; return (done, not done)."""
+
+    @abstractmethod
+    def result(self, handle: Any) -> Any:
+        """The value of a finished handle (re-raises the function's exception)."""
+
+    @abstractmethod
+    def cancel(self, handles: Collection[Any]) -> None:
+        """Cancel handles that have not started (best effort)."""
+
+    def drain(self) -> list[Any]:
+        """The progress items reported since the last call (see :func:`report`)."""
+        return []
+
+    def describe(self) -> str:
+        """One line for the progress display, e.g. ``local pool, 2 processes``."""
+        return type(self).__name__
+
+    @abstractmethod
+    def close(self) -> None:
+        """Let running tasks finish, cancel queued ones, release the workers (idempotent)."""
+
+    def abandon(self) -> None:
+        """Stop now: cancel everything and release the workers without waiting for tasks."""
+        self.close()
+
+    def __enter__(self) -> Executor:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if exc_type is not None and issubclass(exc_type, KeyboardInterrupt):
+            self.abandon()
+        else:
+            self.close()
+
+
+def _main_path() -> str | None:
+    """The parent's main script, when it is a script (not ``python -m`` nor interactive)."""
+    main = sys.modules.get("__main__")
+    spec = getattr(main, "__spec__", None)
+    if spec is not None and spec.name and (spec.name == "__main__" or "." in spec.name):
+        return None  # python -m pkg: nothing to load, as multiprocessing does
+    path = getattr(main, "__file__", None)
+    return str(path) if path and os.path.isfile(path) else None
+
+
+class _Worker:
+    """One worker process and the pipes to it (owned by one serving thread)."""
+
+    def __init__(self) -> None:
+        to_child_r, to_child_w = os.pipe()
+        from_child_r, from_child_w = os.pipe()
+        try:
+            self.proc = subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "cdrr_pin._worker",
+                    str(to_child_r),
+                    str(from_child_w),
+                    str(os.getpid()),
+                ],
+                stdin=subprocess.DEVNULL,
+                pass_fds=(to_child_r, from_child_w),
+                start_new_session=True,  # terminal signals go to the parent only
+                close_fds=True,
+            )
+        finally:
+            os.close(to_child_r)
+            os.close(from_child_w)
+        self.ready = False
+        self.send: IO[bytes] = os.fdopen(to_child_w, "wb")
+        self.recv: IO[bytes] = os.fdopen(from_child_r, "rb")
+
+    def handshake(self) -> None:
+        """Send the parent's sys.path; wait until the worker is ready (EOFError: it died)."""
+        send_frame(self.send, {"path": list(sys.path), "main_path": _main_path()})
+        kind, _ = recv_frame(self.recv)
+        if kind != "ready":
+            raise EOFError(f"worker {self.proc.pid} answered {kind!r} instead of 'ready'")
+        self.ready = True
+
+    def kill(self) -> None:
+        with contextlib.suppress(OSError):
+            self.proc.kill()
+
+    def stop(self) -> None:
+        """End of input: the worker exits after its current task."""
+        with contextlib.suppress(OSError):
+            self.send.close()
+        try:
+            self.proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self.kill()
+            self.proc.wait()
+        with contextlib.suppress(OSError):
+            self.recv.close()
+
+
+class LocalExecutor(Executor):
+    """``workers`` local worker processes (default: all cores), started when first needed.
+
+    Raises:
+        InvalidArgument: ``workers`` is not an integer >= 1.
+    """
+
+    def __init__(self, workers: int | None = None) -> None:
+        n = (os.cpu_count() or 1) if workers is None else workers
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise InvalidArgument(f"workers must be an integer >= 1, got {workers!r}")
+        self.slots = n
+        self._tasks: queue.SimpleQueue[tuple[Future[Any], Any, Any, str] | None] = (
+            queue.SimpleQueue()
+        )
+        self._events: queue.SimpleQueue[Any] = queue.SimpleQueue()
+        self._threads: list[threading.Thread] = []
+        self._workers: set[_Worker] = set()
+        self._lock = threading.Lock()
+        self._closed = False
+        self._abandoned = False
+
+    def _serve(self) -> None:
+        worker: _Worker | None = None
+        try:
+            while True:
+                item = self._tasks.get()
+                if item is None or self._abandoned:
+                    if item is not None:
+                        item[0].cancel()
+                    return
+                fut, fn, arg, label = item
+                del item
+                if not fut.set_running_or_notify_cancel():
+                    continue
+                try:  # pickled here, when it runs: queued tasks hold references, not copies
+                    data = pickle.dumps((fn, arg), protocol=pickle.HIGHEST_PROTOCOL)
+                except Exception as exc:
+                    fut.set_exception(
+                        InvalidArgument(f"cannot send {fn!r} to a worker process: {exc}")
+                    )
+                    continue
+                del fn, arg
+                payload = struct.pack("<Q", len(data)) + data
+                del data
+                try:
+                    if worker is None:
+                        with self._lock:
+                            if self._abandoned:
+                                fut.cancel()
+                                return
+                        worker = _Worker()
+                        with self._lock:
+                            self._workers.add(worker)
+                            if self._abandoned:
+                                worker.kill()
+                        worker.handshake()  # outside the lock: abandon can kill it meanwhile
+                    self._run_one(worker, fut, payload, label)
+                except (EOFError, OSError) as exc:
+                    if worker is None:  # the worker could not even start
+                        if not fut.done():
+                            fut.set_exception(exc)
+                        continue
+                    worker.kill()
+                    code = worker.proc.wait()
+                    if not fut.done():
+                        fut.set_exception(WorkerDied(worker.proc.pid, code, label))
+                    with self._lock:
+                        self._workers.discard(worker)
+                    worker = None
+                except BaseException as exc:  # never leave a future pending
+                    if not fut.done():
+                        fut.set_exception(exc)
+        finally:
+            if worker is not None:
+                worker.stop()
+                with self._lock:
+                    self._workers.discard(worker)
+
+    def _run_one(self, worker: _Worker, fut: Future[Any], payload: bytes, label: str) -> None:
+        worker.send.write(payload)
+        worker.send.flush()
+        while True:
+            kind, value = recv_frame(worker.recv)
+            if kind == "progress":
+                self._events.put(value)
+                continue
+            if kind == "ok":
+                fut.set_result(value)
+            else:
+                fut.set_exception(value)
+            return
+
+    def submit(self, fn: Callable[[Any], Any], arg: Any) -> Future[Any]:
+        if self._closed:
+            raise InvalidArgument("this executor is closed")
+        fut: Future[Any] = Future()
+        label = str(getattr(arg, "key", None) or getattr(fn, "__name__", "a task"))
+        self._tasks.put((fut, fn, arg, label))
+        if len(self._threads) < self.slots:
+            t = threading.Thread(target=self._serve, name="cdrr-worker", daemon=True)
+            self._threads.append(t)
+            t.start()
+        return fut
+
+    def wait(self, handles: Collection[Any], timeout: float) -> tuple[set[Any], set[Any]]:
+        done, pending = futures_wait(handles, timeout=timeout, return_when=FIRST_COMPLETED)
+        return set(done), set(pending)
+
+    def result(self, handle: Any) -> Any:
+        return handle.result()
+
+    def cancel(self, handles: Collection[Any]) -> None:
+        for h in handles:
+            h.cancel()
+
+    def drain(self) -> list[Any]:
+        out = []
+        while True:
+            try:
+                out.append(self._events.get_nowait())
+            except queue.Empty:
+                return out
+
+    def describe(self) -> str:
+        return f"local pool, {self.slots} process{'es' if self.slots > 1 else ''}"
+
+    def _drop_queued(self) -> None:
+        while True:
+            try:
+                item = self._tasks.get_nowait()
+            except queue.Empty:
+                return
+            if item is not None:
+                item[0].cancel()
+
+    def close(self) -> None:
+        if self._closed and not self._threads:
+            return
+        self._closed = True
+        self._drop_queued()
+        for _ in self._threads:
+            self._tasks.put(None)
+        for t in self._threads:
+            t.join()
+        self._threads = []
+
+    def abandon(self) -> None:
+        self._closed = True
+        self._abandoned = True
+        self._drop_queued()
+        with self._lock:
+            workers = list(self._workers)
+        for w in workers:
+            w.kill()
+        for _ in self._threads:
+            self._tasks.put(None)
+        for t in self._threads:
+            t.join(timeout=10)
+        self._threads = []
+
+    @property
+    def pids(self) -> list[int]:
+        """Process ids of the workers that are ready for tasks (for tests and diagnostics)."""
+        with self._lock:
+            return [w.proc.pid for w in self._workers if w.ready]
+
+
+_ADDRESS = re.compile(r"^(tcp|tls|ucx|inproc|ws|wss)://[^\s/]+(:\d+)?/?$")
+
+
+def check_scheduler_address(address: object) -> str:
+    """``address`` if it looks like a Dask scheduler address (``tcp://HOST:PORT``).
+
+    Raises:
+        InvalidArgument: It does not (the message shows the expected form).
+    """
+    if not isinstance(address, str) or not _ADDRESS.match(address.strip()):
+        raise InvalidArgument(
+            f"--scheduler {address!r} is not a Dask scheduler address; expected "
+            "PROTOCOL://HOST:PORT, e.g. tcp://127.0.0.1:8786 (the address that "
+            "`dask scheduler` prints)"
+        )
+    return address.strip()
+
+
+def _dask_task(packed: tuple[Callable[[Any], Any], Any, str]) -> Any:
+    """Run ``fn(arg)`` on a Dask worker, its :func:`report` items sent to a Dask queue."""
+    import distributed
+
+    fn, arg, queue_name = packed
+    channel = distributed.Queue(queue_name)
+
+    def put(item: Any) -> None:
+        try:
+            channel.put(item)
+        except Exception:  # progress is best effort; it never fails the task
+            pass
+
+    _task_reporter.fn = put
+    try:
+        return fn(arg)
+    finally:
+        _task_reporter.fn = None
+
+
+class DaskExecutor(Executor):
+    """The workers of a Dask distributed cluster, through ``distributed.Client``.
+
+    Args:
+        address: The scheduler, e.g. ``"tcp://127.0.0.1:8786"`` (a client is opened and closed
+            by this executor).
+        client: An existing ``distributed.Client`` to use instead (left open on close).
+        timeout: How long to try to reach the scheduler [s].
+
+    Raises:
+        InvalidArgument: Neither or both of ``address`` and ``client``, a malformed or
+            unreachable address, or Dask is not installed.
+    """
+
+    def __init__(
+        self, address: str | None = None, client: Any = None, timeout: float = 20.0
+    ) -> None:
+        if (address is None) == (client is None):
+            raise InvalidArgument("give DaskExecutor either a scheduler address or a client")
+        try:
+            import distributed
+        except ImportError:
+            raise InvalidArgument(
+                "the Dask backend needs the 'distributed' package: pip install 'cdrr-pin[dask]'"
+            ) from None
+        self._distributed = distributed
+        self._own = client is None
+        if client is None:
+            address = check_scheduler_address(address)
+            try:
+                client = distributed.Client(address, timeout=f"{timeout}s")
+            except (OSError, TimeoutError, asyncio.TimeoutError, ValueError) as exc:
+                raise InvalidArgument(
+                    f"cannot reach the Dask scheduler at {address!r}: {exc}"
+                ) from None
+        self.client = client
+        self._queue_name = f"cdrr-pin-progress-{uuid.uuid4().hex}"
+        self._queue = distributed.Queue(self._queue_name, client=client)
+        threads = client.nthreads()
+        self.slots = max(1, sum(threads.values()))
+        self._workers = len(threads)
+
+    def submit(self, fn: Callable[[Any], Any], arg: Any) -> Any:
+        return self.client.submit(_dask_task, (fn, arg, self._queue_name), pure=False)
+
+    def wait(self, handles: Collection[Any], timeout: float) -> tuple[set[Any], set[Any]]:
+        try:
+            done, pending = self._distributed.wait(
+                list(handles), timeout=timeout, return_when="FIRST_COMPLETED"
+            )
+        except (TimeoutError, asyncio.TimeoutError):  # distinct classes before Python 3.11
+            return set(), set(handles)
+        return set(done), set(pending)
+
+    def result(self, handle: Any) -> Any:
+        return handle.result()
+
+    def cancel(self, handles: Collection[Any]) -> None:
+        if handles and self.client is not None:
+            self.client.cancel(list(handles))
+
+    def drain(self) -> list[Any]:
+        try:
+            return list(self._queue.get(batch=True))
+        except Exception:  # the scheduler went away: the caller sees it in wait/result
+            return []
+
+    def describe(self) -> str:
+        return (
+            f"dask {self.client.scheduler.address}, {self._workers} workers, {self.slots} threads"
+        )
+
+    def close(self) -> None:
+        if self._own and self.client is not None:
+            self.client.close()
+            self.client = None
+
+
+def make_executor(workers: int | None = None, scheduler: str | None = None) -> Executor:
+    """The executor that the CLI options ask for: Dask when ``scheduler`` is given.
+
+    Raises:
+        InvalidArgument: Both options, a malformed or unreachable scheduler, workers < 1.
+    """
+    if scheduler is not None:
+        if workers is not None:
+            raise InvalidArgument(
+                "--workers applies to the local pool; a Dask cluster has the "
+                "workers it was started with"
+            )
+        return DaskExecutor(scheduler)
+    return LocalExecutor(workers)
+
+
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def interruptible() -> Iterator[None]:
+    """SIGTERM stops like Ctrl-C (a KeyboardInterrupt) inside the block (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
