@@ -169,7 +169,13 @@ def build_families(samples: int) -> list[Family]:
 
     from cdrr_pin.planning import paper_hand_path, plan
 
-    traj = plan(robot, paper_hand_path(robot), dt=10.0 / max(samples - 1, 1))
+    traj = plan(
+        robot,
+        paper_hand_path(robot, paper.PHI0),
+        paper.PHI0,
+        10.0,
+        dt=10.0 / max(samples - 1, 1),
+    )
     fams.append(
         Family(
             "paper-motion",
