@@ -111,6 +111,9 @@ def _register_later_commands(sub: argparse._SubParsersAction) -> None:
     except ImportError:
         return
     register(sub)
+    from cdrr_pin.visualisation.cli import register as register_visualisation
+
+    register_visualisation(sub)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -230,6 +230,26 @@ class CableRobot:
         twin.source = f"{self.source} (masses x{s:g})"
         return twin
 
+    # --- export --------------------------------------------------------------------------------
+    def to_mjcf(self, path: str | os.PathLike[str], timestep: float = 1e-4) -> Path:
+        """Write the robot and its cables as a MuJoCo MJCF file, atomically.
+
+        Joints in the order of q, Pinocchio's inertias, one spatial tendon and one motor
+        (``gear = -1``, ``ctrl`` = tension [N] within [f_min, f_max]) per cable; see
+        :mod:`cdrr_pin.model.mjcf` for the conventions.
+
+        Args:
+            path: The ``.xml`` file to write.
+            timestep: MuJoCo's RK4 time step written into the file [s].
+
+        Raises:
+            InvalidArgument: No cables, or a joint that is not a 1-DOF revolute/prismatic one.
+            OutputError: The file cannot be written.
+        """
+        from cdrr_pin.model.mjcf import write_mjcf
+
+        return write_mjcf(self, path, timestep)
+
     def __repr__(self) -> str:
         nc = 0 if self.cables is None else len(self.cables)
         return f"CableRobot({self.source!r}, nq={self.nq}, cables={nc}, hand={self.hand_frame!r})"

@@ -1,0 +1,258 @@
+"""MuJoCo export: a :class:`~cdrr_pin.model.robot.CableRobot` written as MJCF.
+
+The MJCF is built from the Pinocchio model itself (not from the URDF), so MuJoCo sees the same
+kinematic tree, the same inertias and the same joint order as ``q``:
+
+* one MuJoCo body per Pinocchio joint, placed by the joint placement (position and rotation
+  relative to the parent joint's frame), with one hinge (revolute joints) or slide (prismatic
+  joints) joint at its origin, along the same axis: ``qpos = q``, ``qvel = v``;
+* each body's ``<inertial>`` is Pinocchio's: mass [kg], centre of mass [m] and the full inertia
+  about the centre of mass [kg·m²] in the body frame;
+* MuJoCo rejects a moving body whose principal inertias are not all positive (the paper's
+  slender rods have none about their axis, and the human arm's virtual links have no mass):
+  every principal inertia below :data:`TINY_INERTIA` is raised to it, and a massless moving
+  body gets :data:`TINY_MASS` at its origin. On the paper's arm and the human arm this changes
+  M(q) and the bias forces by about 3e-11 (measured at random states; the tests ask 1e-8);
+* every cable is a spatial tendon named after the cable, from a world site at its anchor E_i
+  (``<name>_anchor``) to a site at its attachment point P_i (``<name>_attach``), so
+  ``ten_length = L(q)`` (Eq. 1) and ``ten_J = ∂L/∂q = −A(q)ᵀ`` (Eq. 4);
+* every tendon has a ``<motor>`` of the same name with ``gear = −1``: MuJoCo's tendon force is
+  ``gear · ctrl`` and a positive tendon force lengthens the tendon, so ``ctrl = F`` (the
+  tension [N], limited to [f_min, f_max] by ``ctrlrange``) gives
+  ``qfrc_actuator = ten_Jᵀ (−F) = A(q) F`` (Eq. 6);
+* gravity is the model's, RK4 at ``timestep``, contacts disabled, no joint limits enforced
+  (the Pinocchio plant enforces none either), no damping, no armature;
+* capsules between the joint origins (no mass: ``inertiafromgeom="false"``) only to show the
+  arm in MuJoCo's viewer.
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from cdrr_pin._io import atomic_write_text
+from cdrr_pin.errors import InvalidArgument
+
+if TYPE_CHECKING:
+    from cdrr_pin.model.robot import CableRobot
+
+FloatArray = NDArray[np.float64]
+
+TINY_INERTIA = 1e-11  # [kg·m²] smallest principal inertia written for a moving body
+TINY_MASS = 1e-11  # [kg] mass written for a moving body that has none
+CAPSULE_RADIUS = 0.02  # [m] of the viewer-only link capsules
+SITE_SIZE = 0.01  # [m]
+
+_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+
+
+def _num(x: float) -> str:
+    """A float written so that it reads back to the same double."""
+    return repr(float(x))
+
+
+def _vec(xs: FloatArray | tuple[float, ...]) -> str:
+    return " ".join(_num(x) for x in np.asarray(xs, dtype=np.float64).ravel())
+
+
+def joint_axis(model: pin.Model, j: int) -> tuple[str, FloatArray]:
+    """MuJoCo joint type (``"hinge"`` or ``"slide"``) and unit axis of Pinocchio joint ``j``.
+
+    Raises:
+        InvalidArgument: The joint is not a one-degree-of-freedom revolute or prismatic joint
+            with a bounded angle (nq = nv = 1), the only kinds the export maps one to one.
+    """
+    joint = model.joints[j]
+    short = joint.shortname()
+    name = model.names[j]
+    kind: str | None = None
+    axis: FloatArray | None = None
+    if short in ("JointModelRX", "JointModelRY", "JointModelRZ"):
+        kind, axis = "hinge", np.array(_AXES[short[-1]])
+    elif short in ("JointModelPX", "JointModelPY", "JointModelPZ"):
+        kind, axis = "slide", np.array(_AXES[short[-1]])
+    elif short == "JointModelRevoluteUnaligned":
+        kind, axis = "hinge", np.array(joint.extract().axis, dtype=np.float64)
+    elif short == "JointModelPrismaticUnaligned":
+        kind, axis = "slide", np.array(joint.extract().axis, dtype=np.float64)
+    if kind is None or axis is None or joint.nq != 1 or joint.nv != 1:
+        raise InvalidArgument(
+            f"joint {name!r} is a {short}: the MuJoCo export handles only revolute and "
+            "prismatic joints with one coordinate (reduce the model to such joints with "
+            "load_robot(..., joints=[...]))"
+        )
+    return kind, axis / np.linalg.norm(axis)
+
+
+def export_inertia(inertia: pin.Inertia) -> tuple[float, FloatArray, FloatArray]:
+    """Mass [kg], centre of mass [m] and the 3×3 inertia about it [kg·m²] as exported.
+
+    Principal inertias below :data:`TINY_INERTIA` are raised to it and a mass below
+    :data:`TINY_MASS` is raised to it (MuJoCo rejects moving bodies without them).
+    """
+    mass = max(float(inertia.mass), TINY_MASS)
+    com = np.array(inertia.lever, dtype=np.float64)
+    rot = np.array(inertia.inertia, dtype=np.float64)
+    rot = 0.5 * (rot + rot.T)
+    values, vectors = np.linalg.eigh(rot)
+    if values.min() < TINY_INERTIA:
+        values = np.maximum(values, TINY_INERTIA)
+        rot = (vectors * values) @ vectors.T
+    return mass, com, rot
+
+
+def _body_names(model: pin.Model) -> list[str]:
+    """A name per joint's body: its first BODY frame (the link), else ``<joint>_body``."""
+    names = [f"{model.names[j]}_body" for j in range(model.njoints)]
+    taken: set[str] = set()
+    for j in range(1, model.njoints):
+        for f in model.frames:
+            if f.parentJoint == j and f.type == pin.FrameType.BODY and f.name not in taken:
+                names[j] = f.name
+                break
+        taken.add(names[j])
+    return names
+
+
+def mjcf_document(robot: CableRobot, timestep: float = 1e-4) -> str:
+    """The MJCF text of ``robot`` (see the module docstring for the conventions).
+
+    Args:
+        robot: A robot with a cable set.
+        timestep: MuJoCo's ``option/timestep`` [s] (RK4).
+
+    Raises:
+        InvalidArgument: The robot has no cables, a joint cannot be exported, or the time step
+            is not a finite positive number.
+    """
+    if not (np.isfinite(timestep) and timestep > 0):
+        raise InvalidArgument(f"timestep must be a finite number > 0 [s], got {timestep!r}")
+    geo = robot.cable_geometry  # raises without cables
+    model = robot.model
+    root = ET.Element("mujoco", model=model.name or "cdrr_pin")
+    ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false", autolimits="true")
+    option = ET.SubElement(
+        root,
+        "option",
+        timestep=_num(timestep),
+        integrator="RK4",
+        gravity=_vec(np.array(model.gravity.linear)),
+    )
+    ET.SubElement(option, "flag", contact="disable")
+    default = ET.SubElement(root, "default")
+    ET.SubElement(default, "geom", contype="0", conaffinity="0", rgba="0.8 0.6 0.4 1")
+    ET.SubElement(default, "site", size=_num(SITE_SIZE))
+    world = ET.SubElement(root, "worldbody")
+
+    names = _body_names(model)
+    bodies: dict[int, ET.Element] = {0: world}
+    for j in range(1, model.njoints):
+        kind, axis = joint_axis(model, j)
+        placement = model.jointPlacements[j]
+        quat = pin.Quaternion(placement.rotation)  # x, y, z, w
+        body = ET.SubElement(
+            bodies[int(model.parents[j])],
+            "body",
+            name=names[j],
+            pos=_vec(np.array(placement.translation)),
+            quat=_vec((quat.w, quat.x, quat.y, quat.z)),
+        )
+        mass, com, rot = export_inertia(model.inertias[j])
+        ET.SubElement(
+            body,
+            "inertial",
+            pos=_vec(com),
+            mass=_num(mass),
+            fullinertia=_vec((rot[0, 0], rot[1, 1], rot[2, 2], rot[0, 1], rot[0, 2], rot[1, 2])),
+        )
+        ET.SubElement(body, "joint", name=str(model.names[j]), type=kind, axis=_vec(axis))
+        bodies[j] = body
+
+    # viewer-only capsules: from each joint origin to its children's origins and to the
+    # points the model names on it (cable attachments, the hand)
+    ends: dict[int, list[FloatArray]] = {j: [] for j in range(1, model.njoints)}
+    for j in range(2, model.njoints):
+        parent = int(model.parents[j])
+        if parent > 0:
+            ends[parent].append(np.array(model.jointPlacements[j].translation))
+    hand = model.frames[model.getFrameId(robot.hand_frame)]
+    if hand.parentJoint > 0:
+        ends[int(hand.parentJoint)].append(np.array(hand.placement.translation))
+    attach = _attachments(robot)
+    for i in range(len(geo.cables)):
+        j = int(geo.parent_joints[i])
+        if j > 0:
+            ends[j].append(attach[i])
+    for j, points in ends.items():
+        if not points:
+            continue
+        far = max(points, key=lambda p: float(np.linalg.norm(p)))
+        if np.linalg.norm(far) > 1e-6:
+            ET.SubElement(
+                bodies[j],
+                "geom",
+                name=f"{names[j]}_capsule",
+                type="capsule",
+                size=_num(CAPSULE_RADIUS),
+                fromto=_vec(np.concatenate([np.zeros(3), far])),
+            )
+
+    tendon = ET.SubElement(root, "tendon")
+    actuator = ET.SubElement(root, "actuator")
+    for i, cable in enumerate(geo.cables):
+        ET.SubElement(world, "site", name=f"{cable.name}_anchor", pos=_vec(cable.anchor))
+        ET.SubElement(
+            bodies[int(geo.parent_joints[i])],
+            "site",
+            name=f"{cable.name}_attach",
+            pos=_vec(attach[i]),
+        )
+        spatial = ET.SubElement(tendon, "spatial", name=cable.name, width="0.003")
+        ET.SubElement(spatial, "site", site=f"{cable.name}_anchor")
+        ET.SubElement(spatial, "site", site=f"{cable.name}_attach")
+        ET.SubElement(
+            actuator,
+            "motor",
+            name=cable.name,
+            tendon=cable.name,
+            gear="-1",
+            ctrlrange=_vec((cable.f_min, cable.f_max)),
+        )
+    ET.indent(root)
+    head = (
+        "<!-- Written by cdrr_pin.model.mjcf from "
+        f"{_comment(robot.source)}: joints in the order of q, tendons and motors in the order "
+        "of the cables; motor ctrl = cable tension [N] (gear -1). -->\n"
+    )
+    return head + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _comment(text: str) -> str:
+    return text.replace("--", "- -")
+
+
+def _attachments(robot: CableRobot) -> list[FloatArray]:
+    """Attachment points P_i in their parent joint's frame [m]."""
+    model = robot.model
+    out = []
+    for cable in robot.cable_geometry.cables:
+        frame = model.frames[model.getFrameId(cable.frame)]
+        out.append(np.array(frame.placement.act(np.array(cable.offset, dtype=np.float64))))
+    return out
+
+
+def write_mjcf(robot: CableRobot, path: str | os.PathLike[str], timestep: float = 1e-4) -> Path:
+    """Write :func:`mjcf_document` to ``path`` atomically and return the path.
+
+    Raises:
+        InvalidArgument: See :func:`mjcf_document`.
+        OutputError: The directory is missing or not writable.
+    """
+    return atomic_write_text(Path(path), mjcf_document(robot, timestep))

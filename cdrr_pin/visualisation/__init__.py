@@ -1,0 +1,1 @@
+"""Views and exports of robots and runs: the browser animation and the MuJoCo file command."""

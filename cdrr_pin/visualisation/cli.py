@@ -1,0 +1,41 @@
+"""Commands that take a robot or a run out of the library: ``export-mjcf`` and ``animate``."""
+
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from cdrr_pin.scenario.config import Scenario
+
+
+def _scenario(path: str | None) -> Scenario:
+    from cdrr_pin.scenario.config import load_paper_scenario, load_scenario
+
+    return load_paper_scenario() if path is None else load_scenario(path)
+
+
+def _cmd_export_mjcf(args: argparse.Namespace) -> int:
+    from cdrr_pin.scenario.runner import build_robot
+
+    s = _scenario(args.scenario)
+    robot = build_robot(s)
+    out = robot.to_mjcf(args.out, timestep=s.dt)
+    print(
+        f"wrote {out}: {robot.nq} joints ({', '.join(robot.joint_names)}), "
+        f"{robot.ncables} tendons with motors (ctrl = tension [N], gear -1), "
+        f"RK4 at {s.dt:g} s"
+    )
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``export-mjcf`` and ``animate`` to the ``cdrr-pin`` parser."""
+    p = sub.add_parser(
+        "export-mjcf", help="write a scenario's robot and cables as a MuJoCo MJCF file"
+    )
+    p.add_argument(
+        "scenario", nargs="?", default=None, help="scenario TOML file (default: the paper's)"
+    )
+    p.add_argument("--out", required=True, help="the .xml file to write")
+    p.set_defaults(handler=_cmd_export_mjcf)
