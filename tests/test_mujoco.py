@@ -150,3 +150,90 @@ def test_export_mjcf_command(tmp_path, capsys):
     assert (m.nq, m.ntendon, m.nu) == (3, 4, 4)
     assert main(["export-mjcf", str(tmp_path / "nope.toml"), "--out", str(out)]) == 2
     assert "nope.toml" in capsys.readouterr().err
+
+
+# --- MujocoPlant ---------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def short_paper_study():  # type: ignore[no-untyped-def]
+    """The paper's scenario cut to 2 s, its mass window and disturbance moved inside the run so
+    that both the plant switch and the unclamped disturbance are exercised."""
+    from cdrr_pin.scenario.config import DisturbanceSpec, load_paper_scenario
+    from cdrr_pin.scenario.runner import build_robot, build_trajectory
+
+    s = load_paper_scenario().with_changes(
+        duration=2.0,
+        uncertainty=((0.5, 1.0, 1.1),),
+        disturbance=DisturbanceSpec("cosine", 6.0, 0.5, 1.0, 1.5),
+    )
+    robot = build_robot(s)
+    return s, robot, build_trajectory(s, robot)
+
+
+@pytest.mark.parametrize("cable_update", ["hold", "stage"])
+def test_lyapunov_run_on_mujoco_equals_the_pinocchio_plant(short_paper_study, cable_update):
+    from cdrr_pin.scenario.runner import simulate
+
+    s, robot, traj = short_paper_study
+    s = s.with_changes(cable_update=cable_update)
+    case = s.case("6.1.2_lyapunov")  # Lyapunov controller, uncertainty and disturbance on
+    ref = simulate(s, case, robot=robot, trajectory=traj)
+    got = simulate(s.with_changes(plant="mujoco"), case, robot=robot, trajectory=traj)
+    assert got.meta["plant"].startswith("MuJoCo")
+    assert not ref.meta["plant"].startswith("MuJoCo")
+    assert got.q.shape == ref.q.shape == (20001, 3)
+    assert set(np.unique(got.plant_index)) == {0, 1}  # the 1.1x plant was used
+    assert np.abs(got.disturbance).max() > 5.0
+    gap = np.abs(got.q - ref.q).max()
+    assert gap < 1e-6, f"MuJoCo and Pinocchio plants differ by {gap:.3g} rad"
+    # the runs moved: a gap of zero would mean the same integrator ran twice
+    assert np.abs(ref.q[-1] - ref.q[0]).max() > 0.05
+    assert gap > 0.0
+
+
+def test_mujoco_plant_refuses_euler_and_reports_divergence(short_paper_study, paper_robot):
+    from cdrr_pin.errors import ScenarioError, SimulationDiverged
+    from cdrr_pin.scenario.config import parse_scenario
+    from cdrr_pin.sim import MujocoPlant
+
+    with pytest.raises(ScenarioError, match=r"simulation.plant.*RK4"):
+        parse_scenario(
+            {
+                "duration": 1.0,
+                "simulation": {"plant": "mujoco", "integrator": "euler"},
+                "controllers": {"pd": {"kind": "pd_gravity"}},
+            }
+        )
+    with pytest.raises(ScenarioError, match=r"simulation.plant.*'pinocchio', 'mujoco'"):
+        parse_scenario(
+            {
+                "duration": 1.0,
+                "simulation": {"plant": "bullet"},
+                "controllers": {"pd": {"kind": "pd_gravity"}},
+            }
+        )
+    plant = MujocoPlant(paper_robot)
+    with pytest.raises(InvalidArgument, match="RK4"):
+        plant.prepare(1e-4, "euler", "hold")
+    # a huge torque: MuJoCo would reset the state silently; the plant reports a bad step
+    plant.prepare(1e-4, "rk4", "hold")
+    q_out, v_out = np.empty(3), np.empty(3)
+    q0 = np.array([0.1, 2.0, 5.0])
+    vv = plant.advance(0, q0, np.zeros(3), np.ones(4), np.full(3, 1e30), q_out, v_out)
+    assert vv == float("inf") and np.isnan(v_out).all()
+    # and the loop turns it into SimulationDiverged: gains far beyond the step's stability
+    from cdrr_pin.allocation import PseudoInverseAllocator
+    from cdrr_pin.control import make_controller
+    from cdrr_pin.sim import Simulation
+
+    _, _, traj = short_paper_study
+    sim = Simulation(
+        make_controller("pd_gravity", paper_robot, kp=1e7, kd=1e5),
+        PseudoInverseAllocator(),
+        traj,
+        MujocoPlant(paper_robot),
+        check_dt="off",
+    )
+    with pytest.raises(SimulationDiverged, match=r"non-finite state|joint rate above"):
+        sim.run(duration=0.5)

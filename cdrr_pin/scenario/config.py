@@ -52,12 +52,13 @@ _TRAJ = {
     "limit_guard",
     "guard_margin_deg",
 }
-_SIM = {"dt", "integrator", "cable_update", "allocator", "allocator_options"}
+_SIM = {"dt", "integrator", "cable_update", "allocator", "allocator_options", "plant"}
 _DIST = {"kind", "amplitude", "frequency", "start", "end"}
 _METRICS = {"track_from", "tension_from"}
 _CASE = {"name", "controller", "uncertainty", "disturbance", "same_as", "allocator"}
 PATHS = ("paper", "cross_body_reach")
 DISTURBANCE_KINDS = ("none", "cosine", "sine", "constant")
+PLANTS = ("pinocchio", "mujoco")
 
 
 @dataclass(frozen=True)
@@ -122,6 +123,7 @@ class Scenario:
     tension_from: float
     controllers: dict[str, ControllerSpec]
     cases: tuple[CaseSpec, ...] = field(default=())
+    plant: str = "pinocchio"  # who integrates the plant: "pinocchio" or "mujoco" (MujocoPlant)
 
     def case(self, name: str) -> CaseSpec:
         """The case called ``name`` (ScenarioError listing the cases otherwise)."""
@@ -358,6 +360,11 @@ def parse_scenario(
         k: r.param(v, f"simulation.allocator_options.{k}") for k, v in alloc_opts.items()
     }
 
+    # the plant's integrator: the loop's own (Pinocchio), or MuJoCo's RK4 (cdrr_pin.sim.MujocoPlant)
+    plant = r.string(sim, "plant", "simulation.plant", "pinocchio", PLANTS)
+    if plant == "mujoco" and integrator != "rk4":
+        raise r.fail("simulation.plant", f'"mujoco" integrates with RK4; got {integrator=!r}')
+
     unc = r.table(data, "uncertainty", {"windows"})
     windows = []
     raw_windows = unc.get("windows", [])
@@ -496,6 +503,7 @@ def parse_scenario(
         tension_from=tension_from,
         controllers=controllers,
         cases=tuple(cases),
+        plant=plant,
     )
 
 

@@ -29,6 +29,7 @@ from cdrr_pin.sim import (
     ConstantPlant,
     DisturbanceSchedule,
     MassScaleSchedule,
+    MujocoPlant,
     NoDisturbance,
     PlantSchedule,
     SimResult,
@@ -80,10 +81,14 @@ def build_disturbance(s: Scenario) -> DisturbanceSchedule:
 
 
 def build_plant(s: Scenario, robot: CableRobot, uncertainty: bool) -> PlantSchedule:
-    """The plant: the nominal robot, or the scenario's mass-scale windows."""
-    if uncertainty and s.uncertainty:
-        return MassScaleSchedule(robot, s.uncertainty)
-    return ConstantPlant(robot)
+    """The plant: the nominal robot, or the scenario's mass-scale windows; integrated by MuJoCo
+    with ``[simulation] plant = "mujoco"``."""
+    schedule: PlantSchedule = (
+        MassScaleSchedule(robot, s.uncertainty)
+        if uncertainty and s.uncertainty
+        else ConstantPlant(robot)
+    )
+    return MujocoPlant(schedule) if s.plant == "mujoco" else schedule
 
 
 def build_controller(s: Scenario, label: str, robot: CableRobot) -> Controller:

@@ -7,6 +7,7 @@ from cdrr_pin.sim.loop import (
     check_time_step,
     hand_positions,
 )
+from cdrr_pin.sim.mujoco_plant import MujocoPlant
 from cdrr_pin.sim.result import STATUS_CODES, STATUS_NAMES, SimResult, trapezoid
 from cdrr_pin.sim.schedules import (
     ConstantPlant,
@@ -27,6 +28,7 @@ __all__ = [
     "ConstantPlant",
     "DisturbanceSchedule",
     "MassScaleSchedule",
+    "MujocoPlant",
     "NoDisturbance",
     "PlantSchedule",
     "SimResult",

@@ -314,6 +314,10 @@ class Simulation:
         aba = pin.aba
         rk4 = self.integrator == "rk4"
         stage = self.cable_update == "stage"
+        # a plant that integrates itself (cdrr_pin.sim.MujocoPlant) replaces the integrators
+        plant_step = getattr(self.schedule, "advance", None)
+        if plant_step is not None:
+            self.schedule.prepare(dt, self.integrator, self.cable_update)  # type: ignore[attr-defined]
         # RK4: every stage state (q_s, v_s) and the next state are linear combinations of the
         # rows of b = [q; v; k1; k2; k3; k4] (sim/_kernels.py). The rows of the stages not yet
         # computed hold the previous step's (finite) values, which the zero coefficients drop
@@ -349,7 +353,10 @@ class Simulation:
                 break
             applied = app_rec[k]
             model, data = models[plant_of[k]]
-            if rk4 and not stage:
+            if plant_step is not None:
+                f_applied = rec[k, :m] + omega_all[k] if omega_on[k] else rec[k, :m]
+                vv = plant_step(plant_of[k], q, v, f_applied, applied, q_rec[k + 1], v_rec[k + 1])
+            elif rk4 and not stage:
                 # Classical RK4 on (q, v) with the torque held:
                 # q2 = q + h/2 v,           v2 = v + h/2 k1,
                 # q3 = q + h/2 v2,          v3 = v + h/2 k2,

@@ -1,0 +1,151 @@
+"""`MujocoPlant`: the plant advanced by MuJoCo instead of Pinocchio's ABA and the loop's RK4.
+
+The loop computes the tensions as usual (controller → allocator, from the Pinocchio model); the
+plant then takes one MuJoCo step of the exported model (:mod:`cdrr_pin.model.mjcf`: the same
+bodies, inertias, joints and cables) with MuJoCo's RK4 at the loop's step:
+
+* ``cable_update="stage"``: the tensions F + Ω are the motors' controls (``ctrl``, gear −1), held
+  over the step, and MuJoCo evaluates its tendons (lengths, Jacobians) at every RK4 stage. This
+  is the loop's ``"stage"`` mode computed entirely by MuJoCo: M, the bias forces and the cable
+  torque A(q) (F + Ω) all come from MuJoCo's own code.
+* ``cable_update="hold"`` (the loop's default): the loop's torque τ = A(q_k)(F + Ω), held over the
+  step, is applied as ``qfrc_applied``; MuJoCo's M and bias forces and its RK4 advance the state.
+
+Control clamping is switched off in the plant's copy of the model so that the disturbance Ω
+can take the cable force outside [f_min, f_max] as it does on the Pinocchio plant (Eq. 6); the
+exported file keeps ``ctrlrange``. MuJoCo resets the state when it meets a non-finite or huge
+acceleration; the plant reports that step as non-finite so the loop stops with
+:class:`~cdrr_pin.errors.SimulationDiverged` instead of going on from the reset state.
+
+Needs the ``mujoco`` extra: ``pip install 'cdrr-pin[mujoco]'``.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cdrr_pin.errors import InvalidArgument
+from cdrr_pin.model.mjcf import mjcf_document
+from cdrr_pin.sim.schedules import ConstantPlant, PlantSchedule
+
+if TYPE_CHECKING:
+    from cdrr_pin.model.robot import CableRobot
+
+FloatArray = NDArray[np.float64]
+
+
+def _import_mujoco() -> Any:
+    try:
+        import mujoco
+    except ImportError:
+        raise InvalidArgument(
+            "the MuJoCo plant needs the 'mujoco' package: pip install 'cdrr-pin[mujoco]'"
+        ) from None
+    return mujoco
+
+
+class MujocoPlant(PlantSchedule):
+    """A plant schedule whose plants MuJoCo integrates (see the module docstring).
+
+    It wraps another schedule (or a robot: the constant plant) and keeps its timing: at each
+    step the loop picks the plant of :meth:`index` as usual, and this object advances the state
+    with that plant's MuJoCo model.
+
+    Args:
+        plant: The robot, or a schedule (e.g. :class:`~cdrr_pin.sim.MassScaleSchedule`).
+
+    Raises:
+        InvalidArgument: mujoco is not installed, or a plant cannot be exported.
+    """
+
+    def __init__(self, plant: CableRobot | PlantSchedule) -> None:
+        self._mujoco = _import_mujoco()
+        self.schedule = plant if isinstance(plant, PlantSchedule) else ConstantPlant(plant)
+        self._models = [
+            self._mujoco.MjModel.from_xml_string(mjcf_document(p)) for p in self.schedule.plants()
+        ]
+        for m in self._models:
+            m.opt.disableflags |= int(self._mujoco.mjtDisableBit.mjDSBL_CLAMPCTRL)
+        self._data = [self._mujoco.MjData(m) for m in self._models]
+        self._stage = False
+        self._bad = [
+            int(self._mujoco.mjtWarning.mjWARN_BADQACC),
+            int(self._mujoco.mjtWarning.mjWARN_BADQVEL),
+            int(self._mujoco.mjtWarning.mjWARN_BADQPOS),
+        ]
+
+    def plants(self) -> list[CableRobot]:
+        return self.schedule.plants()
+
+    def index(self, t: FloatArray) -> NDArray[np.int64]:
+        return self.schedule.index(t)
+
+    def describe(self) -> str:
+        return f"MuJoCo {self._mujoco.__version__} RK4, {self.schedule.describe()}"
+
+    @property
+    def models(self) -> list[Any]:
+        """The MuJoCo models (``mujoco.MjModel``), one per plant of the schedule."""
+        return list(self._models)
+
+    def prepare(self, dt: float, integrator: str, cable_update: str) -> None:
+        """Set the step [s] and the cable mode before a run (called by the loop).
+
+        Raises:
+            InvalidArgument: ``integrator`` is not ``"rk4"`` (MuJoCo's RK4 is the one used).
+        """
+        if integrator != "rk4":
+            raise InvalidArgument(
+                f"the MuJoCo plant integrates with RK4; got integrator={integrator!r} "
+                '(set integrator = "rk4")'
+            )
+        for m in self._models:
+            m.opt.timestep = float(dt)
+        self._stage = cable_update == "stage"
+        for d in self._data:
+            d.ctrl[:] = 0.0
+            d.qfrc_applied[:] = 0.0
+
+    def advance(
+        self,
+        index: int,
+        q: FloatArray,
+        v: FloatArray,
+        tensions: FloatArray,
+        torque: FloatArray,
+        q_out: FloatArray,
+        v_out: FloatArray,
+    ) -> float:
+        """Advance (q, v) by one MuJoCo RK4 step of plant ``index``.
+
+        Args:
+            index: Which plant of :meth:`plants` [-].
+            q, v: The state at t_k [rad, rad/s].
+            tensions: F + Ω, the cable forces held over the step [N] (``"stage"`` mode).
+            torque: τ = A(q_k)(F + Ω) held over the step [N·m] (``"hold"`` mode).
+            q_out, v_out: Where the state at t_k+1 is written.
+
+        Returns:
+            ‖v_k+1‖² [rad²/s²], or inf when MuJoCo met a bad state and reset it.
+        """
+        mj = self._mujoco
+        m, d = self._models[index], self._data[index]
+        d.time = 0.0
+        d.qpos[:] = q
+        d.qvel[:] = v
+        if self._stage:
+            d.ctrl[:] = tensions
+        else:
+            d.qfrc_applied[:] = torque
+        before = [int(d.warning[w].number) for w in self._bad]
+        mj.mj_step(m, d)
+        if [int(d.warning[w].number) for w in self._bad] != before:
+            q_out[:] = np.nan  # MuJoCo reset the state: report the step as non-finite
+            v_out[:] = np.nan
+            return float("inf")
+        q_out[:] = d.qpos
+        v_out[:] = d.qvel
+        return float(v_out.dot(v_out))
