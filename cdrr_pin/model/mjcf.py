@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 
 from cdrr_pin._io import atomic_write_text
 from cdrr_pin.errors import InvalidArgument
+from cdrr_pin.model.shapes import attachment_points, link_segments
 
 if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
@@ -175,34 +176,17 @@ def mjcf_document(robot: CableRobot, timestep: float = 1e-4) -> str:
         ET.SubElement(body, "joint", name=str(model.names[j]), type=kind, axis=_vec(axis))
         bodies[j] = body
 
-    # viewer-only capsules: from each joint origin to its children's origins and to the
-    # points the model names on it (cable attachments, the hand)
-    ends: dict[int, list[FloatArray]] = {j: [] for j in range(1, model.njoints)}
-    for j in range(2, model.njoints):
-        parent = int(model.parents[j])
-        if parent > 0:
-            ends[parent].append(np.array(model.jointPlacements[j].translation))
-    hand = model.frames[model.getFrameId(robot.hand_frame)]
-    if hand.parentJoint > 0:
-        ends[int(hand.parentJoint)].append(np.array(hand.placement.translation))
-    attach = _attachments(robot)
-    for i in range(len(geo.cables)):
-        j = int(geo.parent_joints[i])
-        if j > 0:
-            ends[j].append(attach[i])
-    for j, points in ends.items():
-        if not points:
-            continue
-        far = max(points, key=lambda p: float(np.linalg.norm(p)))
-        if np.linalg.norm(far) > 1e-6:
-            ET.SubElement(
-                bodies[j],
-                "geom",
-                name=f"{names[j]}_capsule",
-                type="capsule",
-                size=_num(CAPSULE_RADIUS),
-                fromto=_vec(np.concatenate([np.zeros(3), far])),
-            )
+    # viewer-only capsules along the links (cdrr_pin.model.shapes)
+    for j, far in link_segments(robot).items():
+        ET.SubElement(
+            bodies[j],
+            "geom",
+            name=f"{names[j]}_capsule",
+            type="capsule",
+            size=_num(CAPSULE_RADIUS),
+            fromto=_vec(np.concatenate([np.zeros(3), far])),
+        )
+    attach = attachment_points(robot)
 
     tendon = ET.SubElement(root, "tendon")
     actuator = ET.SubElement(root, "actuator")
@@ -236,16 +220,6 @@ def mjcf_document(robot: CableRobot, timestep: float = 1e-4) -> str:
 
 def _comment(text: str) -> str:
     return text.replace("--", "- -")
-
-
-def _attachments(robot: CableRobot) -> list[FloatArray]:
-    """Attachment points P_i in their parent joint's frame [m]."""
-    model = robot.model
-    out = []
-    for cable in robot.cable_geometry.cables:
-        frame = model.frames[model.getFrameId(cable.frame)]
-        out.append(np.array(frame.placement.act(np.array(cable.offset, dtype=np.float64))))
-    return out
 
 
 def write_mjcf(robot: CableRobot, path: str | os.PathLike[str], timestep: float = 1e-4) -> Path:

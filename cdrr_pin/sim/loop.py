@@ -463,6 +463,8 @@ class Simulation:
             "disturbance": self.disturbance.describe(),
             "robot": robot.source,
             "cables": None if robot.cables is None else robot.cables.source,
+            "joints": robot.joint_names,  # with "robot" and "cables": enough to reload it
+            "hand_frame": robot.hand_frame,
             "wall_time": wall,
             "steps": steps,
             "us_per_step": 1e6 * wall / max(kept, 1),

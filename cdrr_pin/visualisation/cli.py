@@ -29,6 +29,21 @@ def _cmd_export_mjcf(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from cdrr_pin.visualisation.animate import write_animation
+
+    out, scene = write_animation(args.run, args.out, scenario=args.scenario, rate=args.fps)
+    size = out.stat().st_size
+    print(
+        f"wrote {out} ({size / 1e6:.2f} MB): {scene['samples']} samples decimated to "
+        f"{scene['frames']} frames ({scene['rate']:g} per simulated second), "
+        f"{len(scene['cable_names'])} cables; open it in a browser (#t=SECONDS opens at a time)"
+    )
+    for note in scene["notes"]:
+        print(f"note: {note}")
+    return 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``export-mjcf`` and ``animate`` to the ``cdrr-pin`` parser."""
     p = sub.add_parser(
@@ -39,3 +54,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", required=True, help="the .xml file to write")
     p.set_defaults(handler=_cmd_export_mjcf)
+
+    p = sub.add_parser("animate", help="write a run as a self-contained 3-D HTML page")
+    p.add_argument("run", help="a run's .npz (written by cdrr-pin run or reproduce)")
+    p.add_argument("--out", required=True, help="the .html file to write")
+    p.add_argument(
+        "--scenario",
+        default=None,
+        help="scenario TOML whose robot to use (default: the robot the run records)",
+    )
+    p.add_argument(
+        "--fps",
+        type=float,
+        default=60.0,
+        help="frames per simulated second kept in the page (default: 60)",
+    )
+    p.set_defaults(handler=_cmd_animate)

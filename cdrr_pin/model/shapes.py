@@ -1,0 +1,60 @@
+"""Simple link shapes for views of an arm: a segment per moving joint, in its own frame.
+
+Used where the URDF has no visual geometry (the paper's arm): the MuJoCo export's capsules and
+the browser animation draw each link as a capsule from its joint's origin to the farthest of
+the points the model names on it (the next joints' origins, the hand, the cable attachments).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from cdrr_pin.model.robot import CableRobot
+
+FloatArray = NDArray[np.float64]
+
+MIN_SEGMENT = 1e-6  # [m] a link shorter than this gets no capsule
+
+
+def attachment_points(robot: CableRobot) -> list[FloatArray]:
+    """Attachment points P_i of the cables in their parent joint's frame [m]."""
+    model = robot.model
+    out = []
+    for cable in robot.cable_geometry.cables:
+        frame = model.frames[model.getFrameId(cable.frame)]
+        out.append(np.array(frame.placement.act(np.array(cable.offset, dtype=np.float64))))
+    return out
+
+
+def link_segments(robot: CableRobot) -> dict[int, FloatArray]:
+    """For each moving joint j ≥ 1 with a link to draw: the far end of its segment [m].
+
+    The segment runs from the joint's origin to the farthest (from that origin) of the child
+    joints' origins, the hand frame and the cable attachment points carried by joint j, all in
+    joint j's frame. Joints that carry none of these points, or only points at their origin,
+    are left out.
+    """
+    model = robot.model
+    ends: dict[int, list[FloatArray]] = {j: [] for j in range(1, model.njoints)}
+    for j in range(2, model.njoints):
+        parent = int(model.parents[j])
+        if parent > 0:
+            ends[parent].append(np.array(model.jointPlacements[j].translation))
+    hand = model.frames[model.getFrameId(robot.hand_frame)]
+    if hand.parentJoint > 0:
+        ends[int(hand.parentJoint)].append(np.array(hand.placement.translation))
+    if robot.cables is not None:
+        for j, point in zip(robot.cable_geometry.parent_joints, attachment_points(robot)):
+            if j > 0:
+                ends[int(j)].append(point)
+    out = {}
+    for j, points in ends.items():
+        if points:
+            far = max(points, key=lambda p: float(np.linalg.norm(p)))
+            if np.linalg.norm(far) > MIN_SEGMENT:
+                out[j] = far
+    return out
