@@ -332,3 +332,44 @@ def test_page_opens_at_the_url_time_and_plays(browser, paper_robot, tmp_path):
     assert browser.execute_script("return cdrrScene.time()") == paused
     assert not browser.execute_script("return cdrrScene.playing()")
     assert _console_errors(browser) == []
+
+
+# --- animate --serve ---------------------------------------------------------------------------
+
+
+def test_serve_on_loopback_rebuilds_when_the_run_changes(paper_robot, tmp_path):
+    import threading
+    import urllib.error
+    import urllib.request
+
+    from cdrr_pin.visualisation.serve import make_server
+
+    run = synthetic_run(paper_robot, 100, 1e-3)
+    npz = run.save(tmp_path / "run.npz")
+    server = make_server(npz, port=0)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        host, port = server.server_address[:2]
+        assert host == "127.0.0.1"  # loopback only
+        url = f"http://127.0.0.1:{port}/"
+        with urllib.request.urlopen(url, timeout=30) as reply:
+            first = reply.read().decode("utf-8")
+        written, _ = write_animation(npz, tmp_path / "page.html")
+        assert first == written.read_text(encoding="utf-8")  # the same page as --out
+        with pytest.raises(urllib.error.HTTPError, match="404"):
+            urllib.request.urlopen(url + "etc/passwd", timeout=30)
+        longer = synthetic_run(paper_robot, 300, 1e-3)
+        longer.save(npz)
+        with urllib.request.urlopen(url, timeout=30) as reply:
+            second = reply.read().decode("utf-8")
+        assert '"samples":301' in second and '"samples":301' not in first
+    finally:
+        server.shutdown()
+        server.server_close()
+        thread.join(timeout=10)
+
+
+def test_animate_needs_out_or_serve(tmp_path, capsys):
+    assert main(["animate", str(tmp_path / "run.npz")]) == 2
+    assert "give --out FILE.html, --serve, or both" in capsys.readouterr().err

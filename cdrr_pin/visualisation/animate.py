@@ -300,7 +300,7 @@ def scene_data(
     # colour range: the shown forces up to their 99th percentile, so that a few saturated
     # samples (an infeasible start) do not wash out the rest; the bar says when it clips
     lo, hi = float(force.min()), float(np.percentile(force, 99.0))
-    clipped = float(force.max()) > hi + 1e-9
+    clipped = float(force.max()) > hi + 0.01 * (hi - lo) + 1e-9
     if hi - lo < 1e-9:
         lo, hi = lo - 0.5, hi + 0.5
     return {
@@ -355,26 +355,23 @@ def animation_html(scene: dict[str, Any]) -> str:
     )
 
 
-def write_animation(
+def page_for_run(
     run: str | os.PathLike[str],
-    out: str | os.PathLike[str],
     scenario: str | os.PathLike[str] | None = None,
     rate: float = DISPLAY_RATE,
-) -> tuple[Path, dict[str, Any]]:
-    """Read a run, find its robot, write the page to ``out`` atomically.
+) -> tuple[str, dict[str, Any]]:
+    """Read a run, find its robot and build the page.
 
     Args:
         run: The run's ``.npz`` (``SimResult.save``).
-        out: The ``.html`` file to write.
         scenario: A scenario TOML whose robot to use instead of the one the run records.
         rate: Frames per simulated second [Hz].
 
     Returns:
-        The path written and the scene data (for the caller's summary).
+        The page and the scene data (for the caller's summary).
 
     Raises:
         InvalidArgument: Unreadable run, a robot that cannot be found or does not fit.
-        OutputError: The page cannot be written.
     """
     result = load_run(run)
     if scenario is not None:
@@ -390,4 +387,20 @@ def write_animation(
         or Path(run).stem
     )
     scene = scene_data(robot, result, rate, title=title)
-    return atomic_write_text(Path(out), animation_html(scene)), scene
+    return animation_html(scene), scene
+
+
+def write_animation(
+    run: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    scenario: str | os.PathLike[str] | None = None,
+    rate: float = DISPLAY_RATE,
+) -> tuple[Path, dict[str, Any]]:
+    """:func:`page_for_run` written to ``out`` atomically; returns the path and the scene.
+
+    Raises:
+        InvalidArgument: See :func:`page_for_run`.
+        OutputError: The page cannot be written.
+    """
+    page, scene = page_for_run(run, scenario, rate)
+    return atomic_write_text(Path(out), page), scene

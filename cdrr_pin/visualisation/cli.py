@@ -30,8 +30,13 @@ def _cmd_export_mjcf(args: argparse.Namespace) -> int:
 
 
 def _cmd_animate(args: argparse.Namespace) -> int:
+    from cdrr_pin.errors import InvalidArgument
     from cdrr_pin.visualisation.animate import write_animation
 
+    if args.out is None and not args.serve:
+        raise InvalidArgument("give --out FILE.html, --serve, or both")
+    if args.out is None:
+        return _serve(args)
     out, scene = write_animation(args.run, args.out, scenario=args.scenario, rate=args.fps)
     size = out.stat().st_size
     print(
@@ -41,6 +46,13 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     )
     for note in scene["notes"]:
         print(f"note: {note}")
+    return _serve(args) if args.serve else 0
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from cdrr_pin.visualisation.serve import serve
+
+    serve(args.run, scenario=args.scenario, rate=args.fps, port=args.port)
     return 0
 
 
@@ -57,7 +69,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("animate", help="write a run as a self-contained 3-D HTML page")
     p.add_argument("run", help="a run's .npz (written by cdrr-pin run or reproduce)")
-    p.add_argument("--out", required=True, help="the .html file to write")
+    p.add_argument("--out", default=None, help="the .html file to write")
+    p.add_argument(
+        "--serve",
+        action="store_true",
+        help="serve the page on http://127.0.0.1:PORT/ (this machine only), rebuilt when the "
+        "run file changes; Ctrl-C stops",
+    )
+    p.add_argument("--port", type=int, default=8000, help="port of --serve (default: 8000)")
     p.add_argument(
         "--scenario",
         default=None,

@@ -191,7 +191,7 @@
   const trace = pathLine(hand, 0x1f77b4);
   scene.add(trace);
   const handMarker = new THREE.Mesh(
-    new THREE.SphereGeometry(0.015, 16, 12),
+    new THREE.SphereGeometry(0.03, 16, 12),
     new THREE.MeshStandardMaterial({ color: 0x1f77b4 }),
   );
   scene.add(handMarker);
@@ -212,7 +212,7 @@
   const radius = Math.max(0.3, 0.5 * hi.clone().sub(lo).length());
   const camera = new THREE.PerspectiveCamera(40, view.clientWidth / view.clientHeight, 0.01, 100);
   camera.up.copy(Z);
-  camera.position.copy(centre).add(new THREE.Vector3(1.9, -1.25, 0.8).normalize().multiplyScalar(2.3 * radius));
+  camera.position.copy(centre).add(new THREE.Vector3(1.9, -1.25, 0.8).normalize().multiplyScalar(2.0 * radius));
   const controls = new THREE.OrbitControls(camera, renderer.domElement);
   controls.target.copy(centre);
   controls.update();
