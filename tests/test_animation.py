@@ -321,13 +321,15 @@ def test_page_opens_at_the_url_time_and_plays(browser, paper_robot, tmp_path):
     assert browser.execute_script("return cdrrScene.time()") == pytest.approx(1.25)
     assert browser.execute_script("return cdrrScene.frame()") == 75  # 1.25 s at 60 frames/s
     assert "1.250 s" in browser.find_element("id", "clock").text
-    browser.find_element("id", "speed").send_keys("0.5")  # 0.5x: 0.25 s of the run per 0.5 s
+    from selenium.webdriver.support.ui import Select
+
+    Select(browser.find_element("id", "speed")).select_by_value("0.1")  # the 0.75 s left: 7.5 s
     browser.find_element("id", "play").click()
     assert browser.execute_script("return cdrrScene.playing()")
-    _wait_for(browser, "return cdrrScene.time() > 1.3", "the time to advance while playing")
+    _wait_for(browser, "return cdrrScene.time() > 1.27", "the time to advance while playing")
     browser.find_element("id", "play").click()
     paused = browser.execute_script("return cdrrScene.time()")
-    assert 1.3 < paused < 2.0
+    assert 1.27 < paused < 2.0
     time.sleep(0.3)
     assert browser.execute_script("return cdrrScene.time()") == paused
     assert not browser.execute_script("return cdrrScene.playing()")
