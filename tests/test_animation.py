@@ -141,6 +141,18 @@ def test_the_run_records_its_robot(human_arm):
     assert robot.hand_frame == "right_hand" and robot.ncables == 7
 
 
+def test_a_run_from_another_installation_finds_the_shipped_paper_arm(paper_robot, tmp_path):
+    from cdrr_pin.model import resources
+
+    run = synthetic_run(paper_robot, 5, 1e-3)
+    run.meta["robot"] = str(tmp_path / "elsewhere" / resources.PAPER_URDF_NAME)
+    run.meta["cables"] = str(tmp_path / "elsewhere" / resources.PAPER_CABLES_NAME)
+    spec = run_robot_spec(run)
+    assert spec.urdf == str(resources.paper_urdf())
+    assert spec.cables == str(resources.paper_cables())
+    assert spec.load().ncables == 4
+
+
 def test_bad_runs_are_refused_with_the_reason(paper_robot, human_arm, tmp_path):
     run = synthetic_run(paper_robot, 5, 1e-3)
     run.meta["robot"] = str(tmp_path / "gone" / "arm.urdf")
@@ -171,6 +183,8 @@ def test_animate_command_on_a_real_run(tmp_path, capsys):
 
     s = load_paper_scenario().with_changes(duration=0.5)
     result = simulate(s, s.case("6.1.1_lyapunov"))
+    assert result.meta["joints"] == ["phi1", "phi2", "phi3"]  # the loop records its robot
+    assert result.meta["hand_frame"] == "hand"
     npz = result.save(tmp_path / "run.npz")
     out = tmp_path / "anim.html"
     assert main(["animate", str(npz), "--out", str(out), "--fps", "30"]) == 0
