@@ -192,7 +192,10 @@ def test_lyapunov_run_on_mujoco_equals_the_pinocchio_plant(short_paper_study, ca
     assert gap > 0.0
 
 
-def test_mujoco_plant_refuses_euler_and_reports_divergence(short_paper_study, paper_robot):
+def test_mujoco_plant_refuses_euler_and_reports_divergence(
+    short_paper_study, paper_robot, tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warning to ./MUJOCO_LOG.TXT
     from cdrr_pin.errors import ScenarioError, SimulationDiverged
     from cdrr_pin.scenario.config import parse_scenario
     from cdrr_pin.sim import MujocoPlant
@@ -237,3 +240,4 @@ def test_mujoco_plant_refuses_euler_and_reports_divergence(short_paper_study, pa
     )
     with pytest.raises(SimulationDiverged, match=r"non-finite state|joint rate above"):
         sim.run(duration=0.5)
+    assert "unstable" in (tmp_path / "MUJOCO_LOG.TXT").read_text()  # MuJoCo saw it too
