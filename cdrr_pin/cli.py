@@ -25,6 +25,7 @@ Handler = Callable[[argparse.Namespace], int]
 COMMAND_MODULES: tuple[str, ...] = (
     "cdrr_pin.scenario.cli",  # run, reproduce
     "cdrr_pin.sweep.cli",  # sweep
+    "cdrr_pin.visualisation.cli",  # export-mjcf, animate
 )
 """Modules that add subcommands, each through a ``register(sub)`` function (``demo`` and
 ``cables`` are defined here). To add a command, write ``register`` in its own module and append

@@ -10,6 +10,7 @@
 
 from cdrr_pin.sim.integrators import INTEGRATOR_NAMES, INTEGRATORS, symplectic_euler_step
 from cdrr_pin.sim.loop import DEFAULT_DT, Simulation, hand_positions
+from cdrr_pin.sim.mujoco_plant import MujocoPlant
 from cdrr_pin.sim.result import STATUS_CODES, STATUS_NAMES, SimResult, trapezoid
 from cdrr_pin.sim.schedules import (
     ConstantPlant,
@@ -34,6 +35,7 @@ __all__ = [
     "ConstantPlant",
     "DisturbanceSchedule",
     "MassScaleSchedule",
+    "MujocoPlant",
     "NoDisturbance",
     "PlantSchedule",
     "SimResult",

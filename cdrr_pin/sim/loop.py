@@ -240,6 +240,10 @@ class Simulation:
             torque_at = stage_torque
 
         advance = INTEGRATORS[self.integrator](dt, q_rec, v_rec, torque_at)
+        # a plant that integrates itself (cdrr_pin.sim.MujocoPlant) replaces the integrators
+        plant_step = getattr(self.schedule, "advance", None)
+        if plant_step is not None:
+            self.schedule.prepare(dt, self.integrator, self.cable_update)  # type: ignore[attr-defined]
         limit2 = DIVERGENCE_SPEED**2
         every = max(1, k_all // 100)
         diverged: tuple[int, str] | None = None
@@ -258,16 +262,22 @@ class Simulation:
             if k == steps:
                 break
             model, data = models[plant_of[k]]
-            if torque_at is not None:
-                if omega_on[k]:
-                    np.add(rec[k, :m], omega_all[k], out=f_held)
-                else:
-                    f_held[:] = rec[k, :m]
-            try:
-                vv = advance(model, data, q, v, app_rec[k], k)  # writes q_rec[k+1], v_rec[k+1]
-            except StepFailed as failed:
-                diverged = (k + 1, str(failed))
-                break
+            if plant_step is not None:
+                f_applied = rec[k, :m] + omega_all[k] if omega_on[k] else rec[k, :m]
+                vv = plant_step(
+                    plant_of[k], q, v, f_applied, app_rec[k], q_rec[k + 1], v_rec[k + 1]
+                )
+            else:
+                if torque_at is not None:
+                    if omega_on[k]:
+                        np.add(rec[k, :m], omega_all[k], out=f_held)
+                    else:
+                        f_held[:] = rec[k, :m]
+                try:
+                    vv = advance(model, data, q, v, app_rec[k], k)  # writes q_rec[k+1], v_rec[k+1]
+                except StepFailed as failed:
+                    diverged = (k + 1, str(failed))
+                    break
             # every stage derivative enters v⁺, so a finite v⁺ below the limit means a finite,
             # bounded step (q⁺ is then finite too)
             if not vv < limit2:
@@ -347,6 +357,8 @@ class Simulation:
             "disturbance": self.disturbance.describe(),
             "robot": robot.source,
             "cables": None if robot.cables is None else robot.cables.source,
+            "joints": robot.joint_names,  # with "robot" and "cables": enough to reload it
+            "hand_frame": robot.hand_frame,
             "wall_time": wall,
             "steps": steps,
             "us_per_step": 1e6 * wall / max(kept, 1),

@@ -1,0 +1,91 @@
+"""Commands that take a robot or a run out of the library: ``export-mjcf`` and ``animate``."""
+
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from cdrr_pin.scenario.config import Scenario
+
+
+def _scenario(path: str | None) -> Scenario:
+    from cdrr_pin.scenario.config import load_paper_scenario, load_scenario
+
+    return load_paper_scenario() if path is None else load_scenario(path)
+
+
+def _cmd_export_mjcf(args: argparse.Namespace) -> int:
+    from cdrr_pin.scenario.runner import build_robot
+
+    s = _scenario(args.scenario)
+    robot = build_robot(s)
+    out = robot.to_mjcf(args.out, timestep=s.dt)
+    print(
+        f"wrote {out}: {robot.nq} joints ({', '.join(robot.joint_names)}), "
+        f"{robot.ncables} tendons with motors (ctrl = tension [N], gear -1), "
+        f"RK4 at {s.dt:g} s"
+    )
+    return 0
+
+
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from cdrr_pin.errors import InvalidArgument
+    from cdrr_pin.visualisation.animate import write_animation
+
+    if args.out is None and not args.serve:
+        raise InvalidArgument("give --out FILE.html, --serve, or both")
+    if args.out is None:
+        return _serve(args)
+    out, scene = write_animation(args.run, args.out, scenario=args.scenario, rate=args.fps)
+    size = out.stat().st_size
+    print(
+        f"wrote {out} ({size / 1e6:.2f} MB): {scene['samples']} samples decimated to "
+        f"{scene['frames']} frames ({scene['rate']:g} per simulated second), "
+        f"{len(scene['cable_names'])} cables; open it in a browser (#t=SECONDS opens at a time)"
+    )
+    for note in scene["notes"]:
+        print(f"note: {note}")
+    return _serve(args) if args.serve else 0
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from cdrr_pin.visualisation.serve import serve
+
+    serve(args.run, scenario=args.scenario, rate=args.fps, port=args.port)
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``export-mjcf`` and ``animate`` to the ``cdrr-pin`` parser."""
+    p = sub.add_parser(
+        "export-mjcf", help="write a scenario's robot and cables as a MuJoCo MJCF file"
+    )
+    p.add_argument(
+        "scenario", nargs="?", default=None, help="scenario TOML file (default: the paper's)"
+    )
+    p.add_argument("--out", required=True, help="the .xml file to write")
+    p.set_defaults(handler=_cmd_export_mjcf)
+
+    p = sub.add_parser("animate", help="write a run as a self-contained 3-D HTML page")
+    p.add_argument("run", help="a run's .npz (written by cdrr-pin run or reproduce)")
+    p.add_argument("--out", default=None, help="the .html file to write")
+    p.add_argument(
+        "--serve",
+        action="store_true",
+        help="serve the page on http://127.0.0.1:PORT/ (this machine only), rebuilt when the "
+        "run file changes; Ctrl-C stops",
+    )
+    p.add_argument("--port", type=int, default=8000, help="port of --serve (default: 8000)")
+    p.add_argument(
+        "--scenario",
+        default=None,
+        help="scenario TOML whose robot to use (default: the robot the run records)",
+    )
+    p.add_argument(
+        "--fps",
+        type=float,
+        default=60.0,
+        help="frames per simulated second kept in the page (default: 60)",
+    )
+    p.set_defaults(handler=_cmd_animate)
