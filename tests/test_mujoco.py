@@ -16,7 +16,7 @@ import pytest
 
 import cdrr_pin
 from cdrr_pin.cli import main
-from cdrr_pin.errors import InvalidArgument, OutputError
+from cdrr_pin.errors import InvalidArgument, OutputError, UnsupportedJoint
 from cdrr_pin.model.mjcf import TINY_INERTIA, export_inertia, mjcf_document
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco is not installed: pip install '.[mujoco]'")
@@ -138,7 +138,8 @@ def test_export_refuses_bad_input(paper_robot):
     from cdrr_pin.cables import Cable, CableSet
 
     cables = CableSet((Cable("c", (1.0, 0.0, 0.0), "hand", (0.0, 0.0, 0.1)),))
-    with pytest.raises(InvalidArgument, match="joint 'ball' is a JointModelSpherical"):
+    # a joint with nq != nv is refused when the robot is built, before any export
+    with pytest.raises(UnsupportedJoint, match="joint 'ball' \\(JointModelSpherical\\)"):
         mjcf_document(cdrr_pin.CableRobot(model, cables))
 
 
