@@ -160,7 +160,7 @@ class DykstraAllocator(Allocator):
         f_min: ArrayLike,
         f_max: ArrayLike,
         *,
-        max_iter: int = 5000,
+        max_iter: int = 20000,
         tol: float = 1e-10,
         weights: ArrayLike | None = None,
         reference: str | ArrayLike | None = None,
