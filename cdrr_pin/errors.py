@@ -179,3 +179,54 @@ class ScenarioError(CdrrError, ValueError):
 
 class OutputError(CdrrError, OSError):
     """Results could not be written where asked."""
+
+
+# --- workspace analysis and cable-layout design ---------------------------------------------
+
+
+class TensionBoundsError(InvalidArgument):
+    """Tension bounds that no cable can meet (f_min > f_max, negative or non-finite)."""
+
+    def __init__(self, cable: int, f_min: float, f_max: float, problem: str) -> None:
+        self.cable = cable
+        self.f_min = f_min
+        self.f_max = f_max
+        super().__init__(
+            f"tension bounds of cable {cable}: f_min = {f_min:g} N, f_max = {f_max:g} N: {problem}"
+        )
+
+
+class TooFewCables(InvalidArgument):
+    """A structure matrix with fewer cables than joints (m < n): no torque set has interior."""
+
+    def __init__(self, n: int, m: int) -> None:
+        self.n = n
+        self.m = m
+        super().__init__(
+            f"A has {n} rows (joints) and {m} columns (cables): cables only pull, so at least "
+            f"{n + 1} cables are needed for {n} joints and the capacity margin needs m >= n; "
+            "add cables or remove joints"
+        )
+
+
+class EmptyGrid(InvalidArgument):
+    """A workspace grid or configuration list with no configuration in it."""
+
+
+class AnchorBoxError(InvalidArgument):
+    """An anchor box that is inverted, degenerate in a way not asked for, or infinite."""
+
+    def __init__(self, box: str, problem: str) -> None:
+        self.box = box
+        self.problem = problem
+        super().__init__(f"anchor box {box}: {problem}")
+
+
+class DesignError(CdrrError, ValueError):
+    """A design file is invalid; the message names the file and the key."""
+
+    def __init__(self, source: object, key: str, problem: str) -> None:
+        self.source = str(source)
+        self.key = key
+        self.problem = problem
+        super().__init__(f"{self.source}: key {key!r}: {problem}")

@@ -1,0 +1,194 @@
+"""Capacity margins against pycapacity and a linear programme; the workspace map and its CLI."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+from pycapacity.algorithms import hyper_plane_shift_method
+from scipy.optimize import linprog
+
+import cdrr_pin
+from cdrr_pin.errors import NonFiniteError, ShapeError, TensionBoundsError, TooFewCables
+from cdrr_pin.paper import PHI0
+from cdrr_pin.workspace import capacity_margin, capacity_margins, margin_stack
+
+F_MIN, F_MAX = 1.0, 150.0  # [N] the shipped cable sets' bounds
+
+
+def pycapacity_margin(
+    a: NDArray[np.float64],
+    f_min: NDArray[np.float64],
+    f_max: NDArray[np.float64],
+    tau: NDArray[np.float64],
+    half_width: NDArray[np.float64] | None = None,
+) -> float:
+    """min over pycapacity's half-spaces H x ≤ d of (d − Hτ − |H|δ)/‖H‖ (its own SVD normals)."""
+    h, d = hyper_plane_shift_method(a, f_min, f_max)
+    h = np.asarray(h, dtype=float)
+    d = np.asarray(d, dtype=float).ravel()
+    gap = d - h @ tau
+    if half_width is not None:
+        gap = gap - np.abs(h) @ half_width
+    return float(np.min(gap / np.linalg.norm(h, axis=1)))
+
+
+def ray_length(
+    a: NDArray[np.float64], f_min: float, f_max: float, tau: NDArray[np.float64], u: np.ndarray
+) -> float:
+    """Largest t with τ + t u ∈ W, by LP over (F, t): A F − t u = τ, f_min ≤ F ≤ f_max."""
+    m = a.shape[1]
+    res = linprog(
+        c=np.r_[np.zeros(m), -1.0],
+        A_eq=np.hstack([a, -u[:, None]]),
+        b_eq=tau,
+        bounds=[(f_min, f_max)] * m + [(None, None)],
+        method="highs",
+        options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
+    )
+    assert res.status == 0, res.message
+    return float(-res.fun)
+
+
+def _configs(robot: cdrr_pin.CableRobot, q0: np.ndarray, count: int, spread: float, seed: int):
+    rng = np.random.default_rng(seed)
+    qs = q0 + rng.uniform(-spread, spread, (count, robot.nq))
+    a = np.array([robot.structure_matrix(q) for q in qs])
+    g = np.array([robot.gravity(q) for q in qs])
+    return qs, a, g
+
+
+@pytest.fixture(scope="module", params=["paper_robot", "human_arm"])
+def arm_stack(request):
+    robot = request.getfixturevalue(request.param)
+    q0 = PHI0 if robot.nq == 3 else np.array([0.3, -0.2, 0.4, 0.3, -0.8])
+    return (request.param, robot, *_configs(robot, q0, 40, 0.8, seed=7))
+
+
+def test_capacity_margin_agrees_with_pycapacity_on_both_arms(arm_stack) -> None:
+    name, robot, _, a_stack, g = arm_stack
+    f_min, f_max = robot.tension_bounds
+    rng = np.random.default_rng(3)
+    signs = set()
+    for a, tau in zip(a_stack, g):
+        ref = pycapacity_margin(a, f_min, f_max, tau)
+        assert capacity_margin(a, f_min, f_max, tau) == pytest.approx(ref, abs=1e-9)
+        delta = rng.uniform(0.0, 2.0, robot.nq)
+        ref_box = pycapacity_margin(a, f_min, f_max, tau, delta)
+        assert capacity_margin(a, f_min, f_max, tau, delta) == pytest.approx(ref_box, abs=1e-9)
+        signs.add(bool(ref > 0))
+    if name == "paper_robot":
+        assert signs == {True, False}, "the sample must hold poses inside and outside W"
+
+
+@pytest.mark.parametrize(("n", "m"), [(2, 2), (2, 5), (3, 4), (4, 6), (5, 8), (6, 7)])
+def test_random_shapes_agree_with_pycapacity(n: int, m: int) -> None:
+    rng = np.random.default_rng(n * 100 + m)
+    for _ in range(20):
+        a = rng.normal(size=(n, m))
+        lo = rng.uniform(0.0, 3.0, m)
+        hi = lo + rng.uniform(0.5, 10.0, m)
+        tau = a @ rng.uniform(lo, hi) * rng.uniform(0.3, 1.7)
+        delta = rng.uniform(0.0, 1.0, n)
+        assert capacity_margin(a, lo, hi, tau) == pytest.approx(
+            pycapacity_margin(a, lo, hi, tau), abs=1e-9
+        )
+        assert capacity_margin(a, lo, hi, tau, delta) == pytest.approx(
+            pycapacity_margin(a, lo, hi, tau, delta), abs=1e-9
+        )
+
+
+def test_stack_gives_the_single_answers(paper_robot) -> None:
+    _, a_stack, g = _configs(paper_robot, PHI0, 200, 0.5, seed=11)
+    delta = np.array([0.5, 1.0, 0.2])
+    stack = capacity_margins(a_stack, F_MIN, F_MAX, g, delta)
+    single = [capacity_margin(a, F_MIN, F_MAX, t, delta) for a, t in zip(a_stack, g)]
+    np.testing.assert_array_equal(stack, single)
+
+
+def test_lp_rays_bound_the_margin_and_touch_it_on_the_critical_normal(arm_stack) -> None:
+    _, robot, _, a_stack, g = arm_stack
+    rng = np.random.default_rng(5)
+    ms = margin_stack(a_stack, F_MIN, F_MAX, g)
+    inside = np.flatnonzero(ms.margin > 1e-3)
+    assert inside.size >= 5
+    for i in inside[:6]:
+        a, tau, s = a_stack[i], g[i], ms.margin[i]
+        dirs = rng.normal(size=(60, robot.nq))
+        dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+        rays = [ray_length(a, F_MIN, F_MAX, tau, u) for u in dirs]
+        assert min(rays) >= s - 1e-8
+        # along the critical facet normal the ray ends exactly on that facet
+        assert ray_length(a, F_MIN, F_MAX, tau, ms.normal[i]) == pytest.approx(s, abs=1e-7)
+        # and the LP's minimum over directions is not far above it (60 directions)
+        assert min(rays) < s + 0.5 * (max(rays) - s)
+
+
+def test_box_margin_is_the_worst_corner(paper_robot) -> None:
+    _, a_stack, g = _configs(paper_robot, PHI0, 30, 0.3, seed=2)
+    delta = np.array([0.7, 0.3, 1.1])
+    for a, tau in zip(a_stack, g):
+        corners = [
+            capacity_margin(a, F_MIN, F_MAX, tau + np.array(sig) * delta)
+            for sig in itertools.product((-1.0, 1.0), repeat=3)
+        ]
+        assert capacity_margin(a, F_MIN, F_MAX, tau, delta) == pytest.approx(
+            min(corners), abs=1e-12
+        )
+
+
+def test_closed_forms() -> None:
+    # one joint, three cables: W = [f_min·Σa⁻ ... ] = [-2, 1.5] for a = (1, -2, 0.5), F ∈ [0, 1]
+    assert capacity_margin([[1.0, -2.0, 0.5]], 0.0, 1.0, [0.2]) == pytest.approx(1.3)
+    # identity: W is the unit cube, the margin is the distance to its nearest face
+    assert capacity_margin(np.eye(4), 0.0, 1.0, [0.5, 0.5, 0.5, 0.2]) == pytest.approx(0.2)
+    assert capacity_margin(np.eye(2), 0.0, 1.0, [1.5, 0.5]) == pytest.approx(-0.5)
+
+
+def test_rank_deficient_structure_matrix() -> None:
+    rng = np.random.default_rng(1)
+    a = rng.normal(size=(3, 2)) @ rng.normal(size=(2, 5))  # rank 2
+    null = np.linalg.svd(a)[0][:, 2]  # unit normal of range(A)
+    f = rng.uniform(1.0, 5.0, 5)
+    # a torque the cables give: on the flat set, so no clearance (0, not positive)
+    assert capacity_margin(a, 0.0, 6.0, a @ f) == pytest.approx(0.0, abs=1e-12)
+    # off the plane by 0.3: the margin is the distance, negative
+    assert capacity_margin(a, 0.0, 6.0, a @ f + 0.3 * null) == pytest.approx(-0.3, abs=1e-12)
+    # a box δ along x adds its reach out of the plane
+    delta = np.array([0.1, 0.0, 0.0])
+    expected = -0.3 - 0.1 * abs(null[0])
+    assert capacity_margin(a, 0.0, 6.0, a @ f + 0.3 * null, delta) == pytest.approx(expected)
+    # in the plane but beyond W: the in-plane facets still count (pycapacity would say 0)
+    far = a @ np.full(5, 20.0)
+    assert capacity_margin(a, 0.0, 6.0, far) < -1.0
+    ms = margin_stack(a[None], 0.0, 6.0, (a @ f + 0.3 * null)[None])
+    assert not ms.full_rank[0]
+    np.testing.assert_allclose(abs(ms.normal[0] @ null), 1.0)
+    # A = 0: W = {0}, the margin is minus the distance of τ from the origin
+    assert capacity_margin(np.zeros((3, 4)), 0.0, 1.0, [0.3, 0.4, 0.0]) == pytest.approx(-0.5)
+
+
+def test_bad_input_names_what_to_change() -> None:
+    a = np.ones((3, 4))
+    with pytest.raises(TooFewCables, match="at least 4 cables"):
+        capacity_margin(np.ones((3, 2)), 0.0, 1.0, np.zeros(3))
+    with pytest.raises(TensionBoundsError, match=r"cable 2.*f_min must be <= f_max"):
+        capacity_margin(a, [0.0, 0.0, 5.0, 0.0], 1.0, np.zeros(3))
+    with pytest.raises(TensionBoundsError, match="cables only pull"):
+        capacity_margin(a, -1.0, 1.0, np.zeros(3))
+    with pytest.raises(NonFiniteError, match=r"'A'.*NaN"):
+        capacity_margin(np.array([[np.nan, 1, 1, 1]] * 3), 0.0, 1.0, np.zeros(3))
+    with pytest.raises(NonFiniteError, match="'tau'"):
+        capacity_margin(a, 0.0, 1.0, [0.0, np.inf, 0.0])
+    with pytest.raises(NonFiniteError, match="'f_max'"):
+        capacity_margin(a, 0.0, np.nan, np.zeros(3))
+    with pytest.raises(ShapeError, match=r"'tau' must have shape \(3,\)"):
+        capacity_margin(a, 0.0, 1.0, np.zeros(4))
+    with pytest.raises(ShapeError, match="'f_min'"):
+        capacity_margin(a, [0.0, 1.0], 2.0, np.zeros(3))
+    with pytest.raises(ShapeError, match=r"'tau'.*one torque per structure matrix"):
+        capacity_margins(np.ones((5, 3, 4)), 0.0, 1.0, np.zeros((4, 3)))
+    with pytest.raises(ShapeError, match=r"half_width.*non-negative"):
+        capacity_margin(a, 0.0, 1.0, np.zeros(3), [-1.0, 0.0, 0.0])
