@@ -111,6 +111,12 @@ def _register_later_commands(sub: argparse._SubParsersAction) -> None:
     except ImportError:
         return
     register(sub)
+    # workspace analysis and cable-layout design (issue 13)
+    from cdrr_pin.design.cli import register as register_design
+    from cdrr_pin.workspace.cli import register as register_workspace
+
+    register_workspace(sub)
+    register_design(sub)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -192,3 +192,137 @@ def test_bad_input_names_what_to_change() -> None:
         capacity_margins(np.ones((5, 3, 4)), 0.0, 1.0, np.zeros((4, 3)))
     with pytest.raises(ShapeError, match=r"half_width.*non-negative"):
         capacity_margin(a, 0.0, 1.0, np.zeros(3), [-1.0, 0.0, 0.0])
+
+
+# --- measures, maps and the CLI --------------------------------------------------------------
+
+from cdrr_pin.errors import EmptyGrid, InvalidArgument, ScenarioError  # noqa: E402
+from cdrr_pin.workspace import RequiredSet, joint_grid, workspace_map  # noqa: E402
+from cdrr_pin.workspace.measures import tension_factor  # noqa: E402
+
+
+def test_map_margins_are_the_capacity_margins_of_gravity(paper_robot) -> None:
+    wmap = workspace_map(paper_robot, grid=4, chunk=7)
+    assert wmap.grid_shape == (4, 4, 4) and len(wmap) == 64
+    lo, hi = paper_robot.lower_limits, paper_robot.upper_limits
+    np.testing.assert_allclose(wmap.q.min(axis=0), lo)
+    np.testing.assert_allclose(wmap.q.max(axis=0), hi)
+    a = np.array([paper_robot.structure_matrix(q) for q in wmap.q])
+    g = np.array([paper_robot.gravity(q) for q in wmap.q])
+    np.testing.assert_allclose(wmap.margin, capacity_margins(a, F_MIN, F_MAX, g), atol=1e-12)
+    np.testing.assert_allclose(wmap.hand, [paper_robot.hand_position(q) for q in wmap.q])
+    s = np.linalg.svd(a, compute_uv=False)
+    np.testing.assert_allclose(wmap.sigma_min, s[:, -1], rtol=1e-12)
+    np.testing.assert_allclose(wmap.condition, s[:, 0] / s[:, -1], rtol=1e-10)
+    # a positive margin needs a full-dimensional W, so A of full rank (not wrench closure:
+    # a pointed cone of cable torques can hold gravity with clearance)
+    assert np.all(wmap.full_rank[wmap.margin > 0]) and np.all(wmap.sigma_min[wmap.margin > 0] > 0)
+    assert (wmap.margin > 0).any() and (wmap.margin < 0).any()
+    one = workspace_map(paper_robot, configurations=wmap.q, chunk=1000)
+    np.testing.assert_array_equal(one.margin, wmap.margin)
+
+
+def test_hand_force_box_is_its_worst_corner(human_arm) -> None:
+    q = np.array([[0.3, -0.2, 0.4, 0.3, -0.8], [0.5, 0.3, 0.0, 0.9, 0.2]])
+    box = (3.0, 1.0, 2.0)
+    wmap = workspace_map(human_arm, configurations=q, required=RequiredSet(True, None, box))
+    f_min, f_max = human_arm.tension_bounds
+    for i, qi in enumerate(q):
+        a, g, jac = (
+            human_arm.structure_matrix(qi),
+            human_arm.gravity(qi),
+            human_arm.hand_jacobian(qi),
+        )
+        corners = [
+            capacity_margin(a, f_min, f_max, g + jac.T @ (np.array(sig) * box))
+            for sig in itertools.product((-1.0, 1.0), repeat=3)
+        ]
+        assert wmap.margin[i] == pytest.approx(min(corners), abs=1e-12)
+
+
+def test_tension_factor_one_and_many_redundant_cables() -> None:
+    xi = np.array([[0.2], [0.4], [0.8]]) / np.linalg.norm([0.2, 0.4, 0.8])
+    assert tension_factor(xi) == pytest.approx(0.25)
+    assert tension_factor(np.array([[0.5], [-0.5], [0.7]])) == 0.0
+    # two redundant cables: ker A = span{(1,0,1,1), (0,1,1,2)}: F = (a, b, a+b, a+2b); with
+    # a = t b the ratio min/max is min(t, 1)/(t + 2), largest (1/3) at t = 1
+    basis = np.linalg.qr(np.array([[1.0, 0, 1, 1], [0, 1, 1, 2]]).T)[0]
+    assert tension_factor(basis) == pytest.approx(1.0 / 3.0)
+    rng = np.random.default_rng(0)
+    basis = np.linalg.qr(rng.uniform(0.2, 1.0, (6, 2)))[0]
+    tf = tension_factor(basis)
+    samples = rng.normal(size=(20000, 2)) @ basis.T
+    ok = samples[(samples > 0).all(axis=1)]
+    brute = (ok.min(axis=1) / ok.max(axis=1)).max()
+    assert brute <= tf + 1e-9 and tf - brute < 0.02
+
+
+def test_empty_and_inverted_grids_are_named(paper_robot) -> None:
+    with pytest.raises(EmptyGrid, match="at least 1 point per joint"):
+        workspace_map(paper_robot, grid=0)
+    with pytest.raises(EmptyGrid, match="no configuration"):
+        workspace_map(paper_robot, configurations=np.zeros((0, 3)))
+    with pytest.raises(EmptyGrid, match="swap them"):
+        joint_grid([0.0, 1.0], [1.0, 0.5], 3)
+    with pytest.raises(InvalidArgument, match="either configurations or grid"):
+        workspace_map(paper_robot)
+    with pytest.raises(ShapeError, match=r"\(k, 3\)"):
+        workspace_map(paper_robot, configurations=np.zeros((4, 2)))
+    with pytest.raises(InvalidArgument, match="torque_box has 2"):
+        workspace_map(paper_robot, grid=2, required=RequiredSet(True, (1.0, 2.0)))
+
+
+def test_map_through_a_local_executor_gives_the_same_numbers(paper_robot) -> None:
+    from cdrr_pin.sweep.executor import LocalExecutor
+
+    here = workspace_map(paper_robot, grid=3, chunk=10)
+    seen = []
+    with LocalExecutor(workers=1) as ex:
+        there = workspace_map(
+            paper_robot, grid=3, chunk=10, executor=ex, progress=lambda d, t: seen.append(d)
+        )
+    np.testing.assert_array_equal(here.margin, there.margin)
+    np.testing.assert_array_equal(here.q, there.q)
+    assert sorted(seen) == [10, 20, 27]
+
+
+def test_workspace_cli_writes_maps_and_figures(tmp_path, capsys) -> None:
+    from cdrr_pin.cli import main
+    from cdrr_pin.scenario.config import paper_scenario_path
+
+    out = tmp_path / "ws"
+    code = main(
+        ["workspace", str(paper_scenario_path()), "--grid", "3", "--out", str(out),
+         "--slice-points", "5", "--no-path"]
+    )  # fmt: skip
+    assert code == 0
+    captured = capsys.readouterr()
+    assert "27 configurations" in captured.out
+    assert "workspace paper" in captured.err  # the progress display
+    for name in ("workspace.npz", "workspace_slices.png", "workspace_hand.png"):
+        assert (out / name).stat().st_size > 0
+    data = np.load(out / "workspace.npz")
+    assert data["margin"].shape == (27,) and list(data["grid_shape"]) == [3, 3, 3]
+    robot = cdrr_pin.load_robot()
+    q = data["q"][13]
+    expect = capacity_margin(robot.structure_matrix(q), F_MIN, F_MAX, robot.gravity(q))
+    assert data["margin"][13] == pytest.approx(expect, abs=1e-12)
+    assert not list(out.glob(".*.tmp"))
+
+
+def test_workspace_table_errors_name_the_key(tmp_path) -> None:
+    from cdrr_pin.workspace.config import load_workspace_spec
+
+    path = tmp_path / "s.toml"
+    path.write_text("[workspace]\ngrid = 0\n")
+    with pytest.raises(ScenarioError, match=r"workspace\.grid.*integer >= 1"):
+        load_workspace_spec(path)
+    path.write_text("[workspace]\nslices = [[0, 0]]\n")
+    with pytest.raises(ScenarioError, match=r"workspace\.slices"):
+        load_workspace_spec(path, nq=3)
+    path.write_text("[workspace]\ntorque_box = [1.0, -2.0]\n")
+    with pytest.raises(ScenarioError, match=r"workspace\.torque_box.*>= 0"):
+        load_workspace_spec(path)
+    path.write_text("[workspace]\ncolour = 1\n")
+    with pytest.raises(ScenarioError, match="unknown key"):
+        load_workspace_spec(path)

@@ -56,3 +56,22 @@ def example_robot_data_file(relative: str) -> Path:
         if str(f).replace("\\", "/").endswith(suffix):
             return Path(str(dist.locate_file(f)))
     raise UrdfNotFound(relative, f"not shipped by the installed example-robot-data {dist.version}")
+
+
+EXAMPLE_ROBOT_DATA_PREFIX = "example-robot-data:"
+
+
+def resolve_model_path(value: str, base: Path) -> Path:
+    """A model path as written in a scenario or design file.
+
+    ``example-robot-data:<path below robots/>`` names a file of the example-robot-data wheel
+    (e.g. ``example-robot-data:human_description/robots/human.urdf``); any other value is a
+    path, relative to ``base`` unless absolute (``~`` expanded).
+
+    Raises:
+        UrdfNotFound: example-robot-data is not installed or does not ship that file.
+    """
+    if value.startswith(EXAMPLE_ROBOT_DATA_PREFIX):
+        return example_robot_data_file(value[len(EXAMPLE_ROBOT_DATA_PREFIX) :])
+    p = Path(value).expanduser()
+    return p if p.is_absolute() else base / p

@@ -36,6 +36,7 @@ _TOP = {
     "metrics",
     "controllers",
     "cases",
+    "workspace",  # read by cdrr_pin.workspace.config (maps of `cdrr-pin workspace`)
 }
 _ROBOT = {"urdf", "cables", "hand_frame", "joints"}
 _INITIAL = {"q0_deg"}
@@ -248,8 +249,9 @@ class _Reader:
 def _path_value(value: str, base: Path) -> str | None:
     if not value:
         return None
-    p = Path(os.path.expanduser(value))
-    return str(p if p.is_absolute() else (base / p))
+    from cdrr_pin.model.resources import resolve_model_path  # example-robot-data:<path> too
+
+    return str(resolve_model_path(value, base))
 
 
 def parse_scenario(

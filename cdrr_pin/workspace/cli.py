@@ -1,0 +1,87 @@
+"""``cdrr-pin workspace SCENARIO.toml [--grid N] [--out DIR]``: maps, figures, workspace.npz."""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+from pathlib import Path
+
+import numpy as np
+
+
+def _cmd_workspace(args: argparse.Namespace) -> int:
+    from cdrr_pin.errors import OutputError
+    from cdrr_pin.scenario.config import load_scenario
+    from cdrr_pin.scenario.runner import build_robot, build_trajectory, initial_configuration
+    from cdrr_pin.sweep.executor import make_executor
+    from cdrr_pin.workspace.config import load_workspace_spec
+    from cdrr_pin.workspace.figures import plot_hand_positions, plot_slices, slice_map
+    from cdrr_pin.workspace.maps import ProgressBar, workspace_map
+
+    scenario = load_scenario(args.scenario)
+    robot = build_robot(scenario)
+    spec = load_workspace_spec(args.scenario, robot.nq)
+    q_ref = initial_configuration(scenario, robot)
+    grid = spec.grid if args.grid is None else args.grid
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create the output directory {out}: {exc}") from None
+    label = f"workspace {scenario.name}"
+    print(f"{label}: {robot}, {grid}^{robot.nq} = {grid**robot.nq} configurations")
+    bar = ProgressBar(label)
+    if args.workers is None and args.scheduler is None:
+        wmap = workspace_map(
+            robot, grid=grid, required=spec.required, chunk=args.chunk, progress=bar
+        )
+    else:
+        with make_executor(args.workers, args.scheduler) as ex:
+            print(f"{label}: chunks of {args.chunk} on {ex.describe()}")
+            wmap = workspace_map(
+                robot,
+                grid=grid,
+                required=spec.required,
+                executor=ex,
+                chunk=args.chunk,
+                progress=bar,
+            )
+    wmap.save(out / "workspace.npz")
+    print(wmap.summary())
+    pairs = spec.slices or tuple(itertools.pairwise(range(robot.nq)))
+    slices = [(p, slice_map(robot, p, q_ref, args.slice_points, spec.required)) for p in pairs]
+    title = f"{scenario.name}: {spec.required.describe()}"
+    written = [
+        plot_slices(robot, slices, out / "workspace_slices.png", title),
+        plot_hand_positions(robot, wmap, q_ref, out / "workspace_hand.png", title),
+    ]
+    if not args.no_path:
+        traj = build_trajectory(scenario, robot, dt=spec.path_step)
+        along = workspace_map(robot, configurations=traj.q, required=spec.required)
+        along.save(out / "workspace_path.npz")
+        worst = int(np.argmin(along.margin))
+        print(
+            f"along the planned path ({len(along)} samples every {spec.path_step:g} s): "
+            f"margin min {along.margin[worst]:.3f} N·m at t = {traj.t[worst]:.2f} s, "
+            f"> 0 in {100 * along.fraction_feasible:.1f} %, "
+            f"wrench-closed in {100 * np.mean(along.wrench_closed):.1f} %"
+        )
+    print("wrote " + ", ".join(str(p) for p in [out / "workspace.npz", *written]))
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``workspace`` to the ``cdrr-pin`` parser."""
+    p = sub.add_parser(
+        "workspace",
+        help="capacity margin, wrench closure, tension factor and conditioning over a grid",
+    )
+    p.add_argument("scenario", help="scenario TOML file (its [workspace] table is optional)")
+    p.add_argument("--grid", type=int, default=None, help="samples per joint (default: file's)")
+    p.add_argument("--out", default="workspace", help="output directory (default: workspace/)")
+    p.add_argument("--slice-points", type=int, default=61, help="samples per axis of a slice")
+    p.add_argument("--chunk", type=int, default=2048, help="configurations per chunk")
+    p.add_argument("--workers", type=int, default=None, help="local processes for the chunks")
+    p.add_argument("--scheduler", default=None, help="a Dask scheduler address for the chunks")
+    p.add_argument("--no-path", action="store_true", help="skip the map along the planned path")
+    p.set_defaults(handler=_cmd_workspace)
