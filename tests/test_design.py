@@ -83,9 +83,9 @@ def test_tension_weight_is_subtracted(paper_robot) -> None:
 
 
 def test_anchor_boxes_inverted_or_infinite() -> None:
-    with pytest.raises(AnchorBoxError, match="inverted along y.*swap"):
+    with pytest.raises(AnchorBoxError, match=r"inverted along y.*swap"):
         AnchorBox((0.0, 1.0, 0.0), (1.0, 0.5, 1.0), "room")
-    with pytest.raises(AnchorBoxError, match="room.*finite"):
+    with pytest.raises(AnchorBoxError, match=r"room.*finite"):
         AnchorBox((0.0, 0.0, -np.inf), (1.0, 1.0, 1.0), "room")
 
 
