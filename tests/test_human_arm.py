@@ -1,0 +1,91 @@
+"""The second arm end to end: human.urdf's right arm, its designed cables, path, gains, a run."""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import numpy as np
+import pytest
+
+from cdrr_pin.design.config import load_design, range_configurations
+from cdrr_pin.design.layout import LayoutProblem
+from cdrr_pin.scenario.config import load_scenario
+from cdrr_pin.scenario.runner import (
+    build_controller,
+    build_robot,
+    build_trajectory,
+    initial_configuration,
+    simulate,
+)
+from cdrr_pin.scenario.shipped import HUMAN_ARM_DESIGN, human_arm_scenario_path, shipped_scenario
+from cdrr_pin.sim import STATUS_CODES
+from cdrr_pin.sim.loop import check_time_step
+from cdrr_pin.workspace import workspace_map
+from cdrr_pin.workspace.config import load_workspace_spec
+
+
+@pytest.fixture(scope="module")
+def study():
+    s = load_scenario(human_arm_scenario_path())
+    robot = build_robot(s)
+    traj = build_trajectory(s, robot, dt=1e-3)
+    return s, robot, traj
+
+
+def test_the_study_is_the_5_joint_arm_with_designed_cables(study) -> None:
+    s, robot, _ = study
+    assert robot.nq == 5 and robot.ncables >= 7
+    assert robot.joint_names == list(s.joints or ())
+    header = (shipped_scenario("human_arm.cables.toml")).read_text()
+    assert re.search(r"^# Designed by: cdrr-pin design \S*human_arm\.design\.toml", header, re.M)
+
+
+def test_committed_layout_has_the_margin_its_header_states(study) -> None:
+    # the design's own range and required set, recomputed on the shipped cable file
+    _, robot, _ = study
+    spec = load_design(shipped_scenario(HUMAN_ARM_DESIGN))
+    qs = range_configurations(spec, robot)
+    problem = LayoutProblem(robot, spec.cables, qs, spec.required)
+    _, margins, _ = problem.evaluate(robot.cables.anchors.ravel())  # type: ignore[union-attr]
+    header = shipped_scenario("human_arm.cables.toml").read_text()
+    stated = float(re.search(r"worst\s+capacity margin ([+-][0-9.]+) N m", header).group(1))  # type: ignore[union-attr]
+    assert margins.min() == pytest.approx(stated, abs=2e-4)
+    assert stated > 0.0
+
+
+def test_path_inside_limits_and_held_with_margin(study) -> None:
+    s, robot, traj = study
+    lo, hi = robot.lower_limits, robot.upper_limits
+    assert np.all(traj.q >= lo) and np.all(traj.q <= hi)
+    # the hand follows the reach (JLA never had to give it up)
+    hand = np.array([robot.hand_position(q) for q in traj.q[::100]])
+    assert np.abs(hand - traj.hand_des[::100]).max() < 1e-3
+    spec = load_workspace_spec(human_arm_scenario_path(), robot.nq)
+    along = workspace_map(robot, configurations=traj.q[::200], required=spec.required)
+    assert along.margin.min() > 0.0
+
+
+@pytest.mark.parametrize(
+    "label", ["lyapunov", "computed_torque_like", "computed_torque_like_compensated"]
+)
+def test_time_step_check_passes_at_0_1_ms_and_not_at_1_ms(study, label) -> None:
+    s, robot, traj = study
+    controller = build_controller(s, label, robot)
+    check = check_time_step(controller, robot, traj, 1e-4)
+    assert check.spectral_radius < 1.0
+    assert 1e-4 < 0.8 * check.dt_max  # no "close to the limit" warning either
+    assert check_time_step(controller, robot, traj, 1e-3).spectral_radius > 1.0
+
+
+def test_a_short_run_has_no_infeasible_step_after_50_ms(study) -> None:
+    s, robot, _ = study
+    s = s.with_changes(duration=0.2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a time-step warning fails the test
+        result = simulate(s, s.case("computed_torque_like_compensated"))
+    late = result.t[: len(result.status)] > 0.05
+    assert np.count_nonzero(result.status[late] == STATUS_CODES["infeasible"]) == 0
+    assert np.isfinite(result.q).all()
+    q0 = initial_configuration(s, robot)
+    assert np.abs(result.q[-1] - q0).max() < np.deg2rad(5.0)  # the reach starts at 1 s
