@@ -55,7 +55,7 @@ def test_committed_layout_has_the_margin_its_header_states(study) -> None:
 
 
 def test_path_inside_limits_and_held_with_margin(study) -> None:
-    s, robot, traj = study
+    _, robot, traj = study
     lo, hi = robot.lower_limits, robot.upper_limits
     assert np.all(traj.q >= lo) and np.all(traj.q <= hi)
     # the hand follows the reach (JLA never had to give it up)
