@@ -89,3 +89,14 @@ def test_a_short_run_has_no_infeasible_step_after_50_ms(study) -> None:
     assert np.isfinite(result.q).all()
     q0 = initial_configuration(s, robot)
     assert np.abs(result.q[-1] - q0).max() < np.deg2rad(5.0)  # the reach starts at 1 s
+
+
+def test_jla_is_what_keeps_the_reach_inside_the_limits(study) -> None:
+    from dataclasses import replace
+
+    s, robot, traj = study
+    free = s.with_changes(jla=False, planner=replace(s.planner, limit_guard=False))
+    unguarded = build_trajectory(free, robot, dt=1e-2)
+    j = robot.joint_names.index("right_shoulder_X")
+    assert unguarded.q[:, j].min() < robot.lower_limits[j]  # the reach alone passes -60 deg
+    assert traj.q[:, j].min() >= robot.lower_limits[j] + np.deg2rad(5.0)
