@@ -52,7 +52,7 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
     slices = [(p, slice_map(robot, p, q_ref, args.slice_points, spec.required)) for p in pairs]
     title = f"{scenario.name}: {spec.required.describe()}"
     written = [
-        plot_slices(robot, slices, out / "workspace_slices.png", title),
+        plot_slices(robot, slices, out / "workspace_slices.png", title, q_ref),
         plot_hand_positions(robot, wmap, q_ref, out / "workspace_hand.png", title),
     ]
     if not args.no_path:

@@ -69,8 +69,10 @@ def plot_slices(
     slices: Sequence[tuple[tuple[int, int], WorkspaceMap]],
     path: str | os.PathLike[str],
     title: str = "",
+    q_ref: ArrayLike | None = None,
 ) -> Path:
-    """One panel per slice: capacity margin [N·m] over two joints [deg], s = 0 contour, limits."""
+    """One panel per slice: capacity margin [N·m] over two joints [deg], s = 0 contour, limits,
+    and the reference configuration ``q_ref`` [rad] (a star) when given."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -93,6 +95,9 @@ def plot_slices(
             ax.axvline(val, color="0.2", ls="--", lw=1)
         for val in np.rad2deg((wmap.lower[j], wmap.upper[j])):
             ax.axhline(val, color="0.2", ls="--", lw=1)
+        if q_ref is not None:
+            qr = np.rad2deg(np.asarray(q_ref, dtype=float))
+            ax.plot(qr[i], qr[j], "k*", ms=10)
         ax.set_xlabel(f"{names[i]} [deg]")
         ax.set_ylabel(f"{names[j]} [deg]")
         fig.colorbar(mesh, ax=ax, label="capacity margin [N·m]")
@@ -100,7 +105,8 @@ def plot_slices(
         ax.set_visible(False)
     fig.suptitle(
         (title + "\n" if title else "")
-        + "capacity margin (black: s = 0; dashed: joint limits; other joints at the reference)",
+        + "capacity margin (black: s = 0; dashed: joint limits; star: the reference, where the "
+        "other joints are held)",
         fontsize=9,
     )
     fig.tight_layout()
