@@ -326,3 +326,14 @@ def test_workspace_table_errors_name_the_key(tmp_path) -> None:
     path.write_text("[workspace]\ncolour = 1\n")
     with pytest.raises(ScenarioError, match="unknown key"):
         load_workspace_spec(path)
+
+
+def test_map_through_a_dask_cluster_gives_the_same_numbers(paper_robot) -> None:
+    distributed = pytest.importorskip("distributed")
+    from cdrr_pin.sweep.executor import DaskExecutor
+
+    here = workspace_map(paper_robot, grid=3, chunk=10, measures_too=False)
+    with distributed.Client(processes=False, n_workers=1, threads_per_worker=2) as client:
+        with DaskExecutor(client=client) as ex:
+            there = workspace_map(paper_robot, grid=3, chunk=10, executor=ex, measures_too=False)
+    np.testing.assert_array_equal(here.margin, there.margin)
