@@ -337,3 +337,21 @@ def test_map_through_a_dask_cluster_gives_the_same_numbers(paper_robot) -> None:
         with DaskExecutor(client=client) as ex:
             there = workspace_map(paper_robot, grid=3, chunk=10, executor=ex, measures_too=False)
     np.testing.assert_array_equal(here.margin, there.margin)
+
+
+def test_tiny_and_huge_magnitudes_scale_the_margin_exactly() -> None:
+    rng = np.random.default_rng(9)
+    a = rng.normal(size=(4, 6))
+    tau = a @ rng.uniform(0.2, 0.8, 6)
+    ref = capacity_margin(a, 0.0, 1.0, tau)
+    for scale in (1e-300, 1e-150, 1e150, 1e300):
+        got = capacity_margin(a * scale, 0.0, 1.0, tau * scale)
+        assert got / scale == pytest.approx(ref, rel=1e-12)
+    with pytest.raises(InvalidArgument, match="overflowed"):
+        capacity_margin(a * 1e300, 0.0, 1e300, tau)
+    # a zero column is no cable at all: the margin is that of the other five
+    a0 = a.copy()
+    a0[:, 2] = 0.0
+    assert capacity_margin(a0, 0.0, 1.0, tau) == pytest.approx(
+        pycapacity_margin(np.delete(a, 2, axis=1), np.zeros(5), np.ones(5), tau), abs=1e-9
+    )

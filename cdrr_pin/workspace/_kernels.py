@@ -46,8 +46,11 @@ def _det(mat: np.ndarray) -> float:
 
 
 @kernel
-def _normal(a: np.ndarray, cols: np.ndarray, c: np.ndarray, work: np.ndarray) -> None:
-    """c_i = (−1)^i det(A[rows ≠ i, cols]): the normal to the n−1 columns ``cols`` of ``a``."""
+def _normal(
+    a: np.ndarray, cols: np.ndarray, col_norm: np.ndarray, c: np.ndarray, work: np.ndarray
+) -> None:
+    """c_i = (−1)^i det(Â[rows ≠ i, cols]): the normal to the n−1 columns ``cols`` of ``a``,
+    from the unit columns Â = a_j/‖a_j‖ (same span; no overflow or underflow of the minors)."""
     n = a.shape[0]
     if n == 1:
         c[0] = 1.0
@@ -58,7 +61,7 @@ def _normal(a: np.ndarray, cols: np.ndarray, c: np.ndarray, work: np.ndarray) ->
             if row == i:
                 continue
             for j in range(n - 1):
-                work[r, j] = a[row, cols[j]]
+                work[r, j] = a[row, cols[j]] / col_norm[cols[j]]
             r += 1
         d = _det(work)
         c[i] = -d if i % 2 else d
@@ -85,8 +88,8 @@ def facet_margins(
     .. math:: s_c = \frac{\sum_l |c^T a_l| \Delta f_l / 2 - |c^T (A f_c - \tau)|
                           - \sum_j |c^T d_j|}{\|c\|}
 
-    (both signs ±c at once), and ``out[k]`` = min over c. A combination whose columns are
-    dependent (‖c‖ ≤ ``rank_tol`` · Π‖a_j‖) has no normal and is skipped.
+    (both signs ±c at once), and ``out[k]`` = min over c. A combination whose unit columns are
+    dependent (‖c‖ ≤ ``rank_tol``), or holds a zero column, has no normal and is skipped.
     ``full_rank[k]`` is set when some column leaves some normal's hyperplane
     (|cᵀa_l| > ``rank_tol`` ‖c‖ ‖a_l‖), i.e. when A has rank n; otherwise ``out[k]`` is not
     the margin and the caller projects the problem on the range of A.
@@ -121,11 +124,15 @@ def facet_margins(
             for l in range(m):
                 s += a[r, l] * f_c[l]
             e[r] = s - taus[i, r]
-        for l in range(m):
-            s = 0.0
+        for l in range(m):  # ‖a_l‖, scaled so that tiny or huge entries do not under/overflow
+            big = 0.0
             for r in range(n):
-                s += a[r, l] * a[r, l]
-            col_norm[l] = math.sqrt(s)
+                big = max(big, abs(a[r, l]))
+            s = 0.0
+            if big > 0.0:
+                for r in range(n):
+                    s += (a[r, l] / big) * (a[r, l] / big)
+            col_norm[l] = big * math.sqrt(s)
         best = math.inf
         full = False
         arg = -1
@@ -133,15 +140,18 @@ def facet_margins(
             normal[i, r] = 0.0
         for ci in range(ncomb):
             cols = combos[ci]
-            _normal(a, cols, c, work)
+            zero = False
+            for j in range(n - 1):
+                if not col_norm[cols[j]] > 0.0:
+                    zero = True
+            if zero:
+                continue
+            _normal(a, cols, col_norm, c, work)
             cn = 0.0
             for r in range(n):
                 cn += c[r] * c[r]
             cn = math.sqrt(cn)
-            scale = 1.0
-            for j in range(n - 1):
-                scale *= col_norm[cols[j]]
-            if not cn > rank_tol * scale:
+            if not cn > rank_tol:
                 continue
             support = 0.0
             for l in range(m):

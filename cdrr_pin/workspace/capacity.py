@@ -44,7 +44,13 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cdrr_pin.errors import NonFiniteError, ShapeError, TensionBoundsError, TooFewCables
+from cdrr_pin.errors import (
+    InvalidArgument,
+    NonFiniteError,
+    ShapeError,
+    TensionBoundsError,
+    TooFewCables,
+)
 from cdrr_pin.workspace._kernels import facet_margins
 
 FloatArray = NDArray[np.float64]
@@ -211,6 +217,13 @@ def margin_stack(
     for i in np.flatnonzero(~full):
         g = gens[i if gens.shape[0] > 1 else 0]
         out[i], normal[i] = _deficient(a[i], f_c, half_df, t[i], g)
+    if not np.isfinite(out).all():
+        bad = int(np.flatnonzero(~np.isfinite(out))[0])
+        raise InvalidArgument(
+            f"the capacity margin of configuration {bad} overflowed (|A| up to "
+            f"{np.abs(a[bad]).max():.3g}, bounds up to {hi.max():.3g} N, |tau| up to "
+            f"{np.abs(t[bad]).max():.3g}); express them in units that keep their products finite"
+        )
     return MarginStack(out, full, normal, columns)
 
 
@@ -236,6 +249,8 @@ def _deficient(
         if crit[0] >= 0:
             best = float(out[0])
             normal = q @ u_r[0]
+    if r == n:  # full rank after all (the kernel's tolerance and the SVD's disagree)
+        return best, normal
     p = gens.shape[1]
     signs = np.array(list(itertools.product((-1.0, 1.0), repeat=p))).reshape(2**p, p)
     pts = nul.T @ (tau[:, None] + gens @ signs.T)  # (n − r, 2^p)
