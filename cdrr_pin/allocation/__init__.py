@@ -4,16 +4,21 @@ Cables can only pull. Given the structure matrix A(q) (nq×m, τ = A F) and a co
 torque τ, an allocator returns an :class:`Allocation`: the tensions and the evidence (status,
 residual ‖A F − τ‖, bound violation, margin, iterations, solve time).
 
-Allocators (each ``Allocator(f_min, f_max, **options)``, ``solve(A, tau)``, ``reset()``):
+Allocators (each ``Allocator(f_min, f_max, **options)``, ``solve(A, tau)``,
+``solve_into(A, tau, record, k)``, ``reset()``), registered by name in :data:`ALLOCATORS`:
 
 - :class:`OsqpAllocator`: minimum-norm tensions within bounds for any redundancy; one persistent
   OSQP problem, every answer certified, exact fallback (the default, ``"osqp"``).
+- :class:`ActiveSetAllocator`: the exact dual active-set method for any redundancy,
+  warm-started from the previous call (``"active-set"``).
 - :class:`LambdaIntervalAllocator`: the paper's method for one redundant cable, in closed form
   (``"interval"``).
 - :class:`PseudoInverseAllocator`: F = A⁺τ, bounds ignored (``"pinv"``).
 - :class:`QpsolversAllocator`: any installed qpsolvers backend (``"qpsolvers:<backend>"``).
 
-:func:`solve_batch` solves stacks of one-redundant-cable problems without a Python loop.
+All of them run the same compiled kernels (:mod:`cdrr_pin.allocation._kernels`) for their exact
+parts. :func:`solve_batch` solves stacks of problems of any n×m with those kernels, into an
+:class:`AllocationRecord` (the record type the simulation loop writes too).
 """
 
 from __future__ import annotations
@@ -22,26 +27,51 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
+from cdrr_pin.allocation.active_set import ActiveSetAllocator
 from cdrr_pin.allocation.base import FEASIBILITY_TOL, Allocation, Allocator, Status
-from cdrr_pin.allocation.exact import certify, dual_newton, least_wrench_error
-from cdrr_pin.allocation.interval import BatchAllocation, LambdaIntervalAllocator, solve_batch
+from cdrr_pin.allocation.batch import solve_batch
+from cdrr_pin.allocation.exact import certify, dual_newton, exact_solve, least_wrench_error
+from cdrr_pin.allocation.interval import LambdaIntervalAllocator
 from cdrr_pin.allocation.osqp_ import OsqpAllocator
 from cdrr_pin.allocation.pinv import PseudoInverseAllocator
 from cdrr_pin.allocation.qpsolvers_ import QpsolversAllocator, installed_backends
+from cdrr_pin.allocation.record import AllocationRecord
 from cdrr_pin.errors import InvalidArgument
 
 DEFAULT_ALLOCATOR = "osqp"
 """Name of the allocator that scenarios use unless they say otherwise."""
 
-ALLOCATOR_NAMES = ("osqp", "interval", "pinv", "qpsolvers:<backend>")
-"""Names accepted by :func:`make_allocator`."""
+ALLOCATORS: dict[str, type[Allocator]] = {
+    "osqp": OsqpAllocator,
+    "active-set": ActiveSetAllocator,
+    "interval": LambdaIntervalAllocator,
+    "pinv": PseudoInverseAllocator,
+    "qpsolvers": QpsolversAllocator,
+}
+"""Allocator classes by name. ``"qpsolvers"`` is written ``"qpsolvers:<backend>"``."""
+
+ALLOCATOR_NAMES = tuple(
+    f"{name}:<backend>" if cls is QpsolversAllocator else name for name, cls in ALLOCATORS.items()
+)
+"""Names accepted by :func:`make_allocator` (from :data:`ALLOCATORS`)."""
+
+
+def is_allocator_name(name: str) -> bool:
+    """Whether :func:`make_allocator` knows ``name`` (without building anything)."""
+    key = name.strip().lower()
+    base, sep, backend = key.partition(":")
+    cls = ALLOCATORS.get(base)
+    if cls is None:
+        return False
+    return bool(backend) if cls is QpsolversAllocator else not sep
 
 
 def make_allocator(name: str, f_min: ArrayLike, f_max: ArrayLike, **options: Any) -> Allocator:
     """Build an allocator from its name (as scenario files and the CLI write it).
 
     Args:
-        name: ``"osqp"``, ``"interval"``, ``"pinv"`` or ``"qpsolvers:<backend>"``.
+        name: One of :data:`ALLOCATOR_NAMES`, e.g. ``"osqp"``, ``"active-set"``,
+            ``"interval"``, ``"pinv"`` or ``"qpsolvers:<backend>"``.
         f_min: Lower tension bounds [N], scalar or per cable.
         f_max: Upper tension bounds [N], scalar or per cable.
         **options: Keyword arguments of that allocator's constructor.
@@ -50,22 +80,15 @@ def make_allocator(name: str, f_min: ArrayLike, f_max: ArrayLike, **options: Any
         InvalidArgument: Unknown name, or an option that allocator does not take.
         SolverNotFound: ``qpsolvers:<backend>`` with a backend that is not installed.
     """
-    key = name.strip().lower()
-    cls: type[Allocator]
-    if key == "osqp":
-        cls = OsqpAllocator
-    elif key == "interval":
-        cls = LambdaIntervalAllocator
-    elif key == "pinv":
-        cls = PseudoInverseAllocator
-    elif key.startswith("qpsolvers:") and key.split(":", 1)[1]:
-        options = {**options, "solver": key.split(":", 1)[1]}
-        cls = QpsolversAllocator
-    else:
+    if not isinstance(name, str) or not is_allocator_name(name):
         raise InvalidArgument(
             f"unknown allocator {name!r}; valid names: {', '.join(ALLOCATOR_NAMES)} "
             f"(installed qpsolvers backends: {', '.join(installed_backends())})"
         )
+    base, _, backend = name.strip().lower().partition(":")
+    cls = ALLOCATORS[base]
+    if cls is QpsolversAllocator:
+        options = {**options, "solver": backend}
     try:
         return cls(f_min, f_max, **options)
     except TypeError as exc:
@@ -73,12 +96,14 @@ def make_allocator(name: str, f_min: ArrayLike, f_max: ArrayLike, **options: Any
 
 
 __all__ = [
+    "ALLOCATORS",
     "ALLOCATOR_NAMES",
     "DEFAULT_ALLOCATOR",
     "FEASIBILITY_TOL",
+    "ActiveSetAllocator",
     "Allocation",
+    "AllocationRecord",
     "Allocator",
-    "BatchAllocation",
     "LambdaIntervalAllocator",
     "OsqpAllocator",
     "PseudoInverseAllocator",
@@ -86,7 +111,9 @@ __all__ = [
     "Status",
     "certify",
     "dual_newton",
+    "exact_solve",
     "installed_backends",
+    "is_allocator_name",
     "least_wrench_error",
     "make_allocator",
     "solve_batch",

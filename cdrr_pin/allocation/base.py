@@ -17,23 +17,21 @@ The allocators know only matrices and bounds: nothing here imports Pinocchio or 
 
 from __future__ import annotations
 
-import abc
 import enum
 import math
 import time
-from dataclasses import dataclass, fields
 from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin.allocation import _kernels as _k
+from cdrr_pin.allocation.record import AllocationRecord
 from cdrr_pin.errors import InfeasibleTorque, InvalidArgument, NonFiniteError, ShapeError
 
 FloatArray = NDArray[np.float64]
 
 _F64 = np.dtype(np.float64)
-_SHAPE_3X4 = (3, 4)
-_SHAPE_3 = (3,)
 
 FEASIBILITY_TOL = 1e-9
 """Tolerance of :attr:`Allocation.ok`: bounds to 1e-9 N, A F = τ to 1e-9·(1 + ‖τ‖) [N·m]."""
@@ -65,14 +63,29 @@ class Status(str, enum.Enum):
         return self.value
 
 
-#: Status codes of the simulation's records (index = code), the order of :class:`Status`.
+#: Status codes of the records (index = code), the order of :class:`Status`.
 STATUS_NAMES = tuple(s.value for s in Status)
 STATUS_CODES: dict[str, int] = {name: code for code, name in enumerate(STATUS_NAMES)}
+_STATUSES = tuple(Status)
+if (
+    STATUS_CODES["optimal"],
+    STATUS_CODES["fallback"],
+    STATUS_CODES["infeasible"],
+    STATUS_CODES["unconstrained"],
+    STATUS_CODES["inaccurate"],
+) != (_k.OPTIMAL, _k.FALLBACK, _k.INFEASIBLE, _k.UNCONSTRAINED, _k.INACCURATE):  # pragma: no cover
+    raise ImportError("the kernels' status codes must follow the order of Status")
+
+_ST = _k.STATUS
+_RES = _k.RESIDUAL
+_VIOL = _k.VIOLATION
+_WIDTH = _k.WIDTH
+_SLACK = _k.SLACK
+_ITER = _k.ITERATIONS
 
 
-@dataclass(frozen=True, slots=True)
 class Allocation:
-    """Tensions with the evidence that they solve the problem.
+    """Tensions with the evidence that they solve the problem: a view of one record row.
 
     Attributes:
         tensions: Cable tensions F, shape (m,) [N].
@@ -80,40 +93,117 @@ class Allocation:
         residual: Equality residual ‖A F − τ‖₂ [N·m].
         bound_violation: Largest violation of the bounds that were imposed (cable bounds narrowed
             by the rate limit), ≥ 0 [N].
-        margin: With one redundant cable, the width of the feasible interval of λ in
-            F = F_p + ξ λ with ‖ξ‖ = 1 (Eq. 15) [N], negative when infeasible (computed by the
-            interval method and by the OSQP allocator's fast path); otherwise the smallest
-            distance of the tensions from their bounds [N] (0 when a bound is active, negative
-            when one is violated).
+        interval_width: With one redundant cable, the width of the feasible interval of λ in
+            F = F_p + ξ λ with ‖ξ‖ = 1 (Eq. 15) [N], negative when that interval is empty
+            (−inf when a cable the null space cannot move is out of its bounds); NaN for other
+            redundancies or a rank-deficient A.
+        slack: Smallest distance of the tensions from their bounds [N] (0 when a bound is
+            active, negative when one is violated).
+        margin: The same as ``slack`` (the name of the first releases).
         iterations: Iterations of the method that produced the tensions (0 for closed forms).
         solve_time: Wall-clock time of the whole ``solve`` call [s].
         tau_norm: ‖τ‖₂ of the commanded torque [N·m], used by :attr:`ok`.
         method: Which method produced the tensions, e.g. ``"osqp"``, ``"interval"``,
-            ``"dual-newton"``, ``"bvls"``, ``"pinv"``.
+            ``"dual-newton"``, ``"least-wrench-error"``, ``"pinv"``.
+        row: The record row this allocation views (m tensions, then the evidence).
     """
 
-    tensions: FloatArray
-    status: Status
-    residual: float
-    bound_violation: float
-    margin: float
-    iterations: int
+    __slots__ = ("m", "method", "row", "solve_time", "tau_norm")
+
+    m: int
+    method: str
+    row: FloatArray
     solve_time: float
     tau_norm: float
-    method: str
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"Allocation is read-only: cannot assign field {name!r}")
+
+    @property
+    def tensions(self) -> FloatArray:
+        """Cable tensions F (m,) [N] (a view of the row)."""
+        return self.row[: self.m]
+
+    @property
+    def status(self) -> Status:
+        """See :class:`Status`."""
+        return _STATUSES[int(self.row[self.m + _ST])]
+
+    @property
+    def residual(self) -> float:
+        """‖A F − τ‖₂ [N·m]."""
+        return float(self.row[self.m + _RES])
+
+    @property
+    def bound_violation(self) -> float:
+        """Largest bound violation, ≥ 0 [N]."""
+        return float(self.row[self.m + _VIOL])
+
+    @property
+    def interval_width(self) -> float:
+        """Feasible λ-interval width for one redundant cable [N] (NaN otherwise)."""
+        return float(self.row[self.m + _WIDTH])
+
+    @property
+    def slack(self) -> float:
+        """Smallest distance of the tensions from their bounds [N]."""
+        return float(self.row[self.m + _SLACK])
+
+    @property
+    def margin(self) -> float:
+        """The same as :attr:`slack` [N]."""
+        return float(self.row[self.m + _SLACK])
+
+    @property
+    def iterations(self) -> int:
+        """Iterations of the method (0 for closed forms)."""
+        return int(self.row[self.m + _ITER])
 
     @property
     def wrench_error(self) -> float:
         """Torque the tensions fail to give, ‖A F − τ‖₂ [N·m] (the residual, named for the
         infeasible case where it is the least achievable error)."""
-        return self.residual
+        return float(self.row[self.m + _RES])
 
     @property
     def ok(self) -> bool:
-        """True when the tensions are within the bounds (1e-9 N) and A F = τ to 1e-9·(1+‖τ‖)."""
-        return self.bound_violation <= FEASIBILITY_TOL and self.residual <= FEASIBILITY_TOL * (
-            1.0 + self.tau_norm
+        """True when the tensions are finite and within the bounds (1e-9 N), and A F = τ to
+        1e-9·(1 + ‖τ‖) with a finite residual and ‖τ‖."""
+        m = self.m
+        row = self.row
+        res = float(row[m + _RES])
+        tn = self.tau_norm
+        return (
+            math.isfinite(res)
+            and math.isfinite(tn)
+            and float(row[m + _VIOL]) <= FEASIBILITY_TOL
+            and res <= FEASIBILITY_TOL * (1.0 + tn)
+            and bool(np.isfinite(row[:m]).all())
         )
+
+    def __repr__(self) -> str:
+        return (
+            f"Allocation(tensions={self.tensions.tolist()}, status={self.status.value!r}, "
+            f"residual={self.residual:.3g}, bound_violation={self.bound_violation:.3g}, "
+            f"interval_width={self.interval_width:.6g}, slack={self.slack:.6g}, "
+            f"iterations={self.iterations}, method={self.method!r})"
+        )
+
+
+_SET = object.__setattr__
+
+
+def view_allocation(
+    row: FloatArray, m: int, method: str, solve_time: float, tau_norm: float
+) -> Allocation:
+    """An :class:`Allocation` viewing ``row`` (m tensions, then the evidence columns)."""
+    alloc = object.__new__(Allocation)
+    _SET(alloc, "row", row)
+    _SET(alloc, "m", m)
+    _SET(alloc, "method", method)
+    _SET(alloc, "solve_time", solve_time)
+    _SET(alloc, "tau_norm", tau_norm)
+    return alloc
 
 
 def _bounds(name: str, value: ArrayLike) -> FloatArray:
@@ -131,7 +221,7 @@ def _bounds(name: str, value: ArrayLike) -> FloatArray:
 A_T = TypeVar("A_T", bound="Allocator")
 
 
-class Allocator(abc.ABC):
+class Allocator:
     """Base class: bounds, reference, weights, rate limit, and the ``solve`` template.
 
     Subclasses implement :meth:`_solve`. Bounds are validated once here; ``solve`` does only a
@@ -151,9 +241,6 @@ class Allocator(abc.ABC):
     """
 
     name = "allocator"
-
-    _compiled = False
-    """Set by subclasses (in ``_on_configure``) whose ``solve_into`` has a compiled 3×4 path."""
 
     def __init__(
         self,
@@ -219,9 +306,6 @@ class Allocator(abc.ABC):
         self._hi: FloatArray = np.empty(0)
         self._h: FloatArray = np.empty(0)
         self._c: FloatArray = np.empty(0)
-        self._lo_list: list[float] = []
-        self._hi_list: list[float] = []
-        self._h_list: list[float] = []
         self._weighted = False
         self._previous: FloatArray | None = None
 
@@ -280,13 +364,10 @@ class Allocator(abc.ABC):
             c = np.zeros(m)
         self._m = m
         self._lo, self._hi, self._h, self._c = lo, hi, h, c
-        # the same values as float lists, for the interval method's per-cable loop (n ≠ 3)
-        self._lo_list, self._hi_list = lo.tolist(), hi.tolist()
-        self._h_list = h.tolist()
         self._weighted = self._weights is not None or self._reference_mode is not None
         self._on_configure(m)
 
-    def _on_configure(self, m: int) -> None:  # noqa: B027 - optional hook
+    def _on_configure(self, m: int) -> None:
         """Hook for subclasses: the problem size changed to m cables."""
 
     def _box(self) -> tuple[FloatArray, FloatArray]:
@@ -324,161 +405,118 @@ class Allocator(abc.ABC):
             the bounded tensions with the least wrench error (never NaN).
 
         Raises:
-            ShapeError: A is not 2-D or τ does not match its rows.
+            ShapeError: A is not 2-D with at least one row and column, or τ does not match it.
             NonFiniteError: A or τ contains NaN or inf.
             InfeasibleTorque: Only with ``strict=True``, when τ is infeasible.
         """
         t0 = time.perf_counter()
-        try:  # float64 arrays pass as they are; anything else is converted (float32 too)
-            A = A if type(A) is np.ndarray and A.dtype is _F64 else np.asarray(A, dtype=_F64)
-            tau = tau if type(tau) is np.ndarray and tau.dtype is _F64 else np.asarray(tau, _F64)
-        except (TypeError, ValueError) as exc:
-            raise ShapeError("A, tau", "(n, m) and (n,) arrays of numbers", str(exc)) from None
-        if A.ndim != 2 or tau.shape != (A.shape[0],):
-            raise ShapeError("A, tau", "(n, m) and (n,)", f"{A.shape} and {tau.shape}")
-        # A finite iff the sum of its entries' squares is (one BLAS call; overflow of huge
-        # finite entries falls through to the exact check)
-        flat = A.ravel()
-        if not math.isfinite(flat.dot(flat)) and not np.isfinite(A).all():
-            bad = np.argwhere(~np.isfinite(A))[0]
-            raise NonFiniteError("A", tuple(int(i) for i in bad))
-        # hypot is inf or nan when an entry is (and finite for finite entries unless ‖τ‖
-        # overflows): one C call on the floats instead of numpy reductions on a tiny array
-        if not math.isfinite(math.hypot(*tau.tolist())) and not np.isfinite(tau).all():
-            raise NonFiniteError("tau", int(np.flatnonzero(~np.isfinite(tau))[0]))
+        A, tau = checked_problem(A, tau)
         if A.shape[1] != self._m:
             self._configure(A.shape[1])
         alloc = self._solve(A, tau, t0)
         self._previous = alloc.tensions
-        self._raise_if_strict(alloc, tau)
+        self._raise_if_strict(alloc.row, tau)
         return alloc
 
-    def _raise_if_strict(self, alloc: Allocation, tau: FloatArray) -> None:
+    def _raise_if_strict(self, row: FloatArray, tau: FloatArray) -> None:
         """With ``strict=True``: an infeasible allocation raises :class:`InfeasibleTorque`."""
-        if self.strict and alloc.status is Status.INFEASIBLE:
+        m = self._m
+        if self.strict and row[m + _ST] == _k.INFEASIBLE:
+            residual = float(row[m + _RES])
             raise InfeasibleTorque(
                 f"no tensions within the bounds give tau={tau.tolist()} N·m; the closest "
-                f"bounded tensions {alloc.tensions.tolist()} N miss it by "
-                f"{alloc.residual:.3g} N·m. Widen the bounds or change the command.",
-                alloc.residual,
+                f"bounded tensions {row[:m].tolist()} N miss it by "
+                f"{residual:.3g} N·m. Widen the bounds or change the command.",
+                residual,
             )
 
-    def _compiled_ok(self, A: Any, tau: Any, rec: Any, k: int) -> bool:
-        """May ``solve_into`` take a compiled 3×4 path? Checks what the kernels cannot: the
-        configuration (see ``_compiled``), no rate limit, float64 arrays of shapes (3, 4) and
-        (3,), a float64 record of 7 columns and a row k inside it."""
-        return (
-            self._compiled
-            and self.max_rate is None
-            and type(A) is np.ndarray
-            and type(tau) is np.ndarray
-            and type(rec) is np.ndarray
-            and A.shape == _SHAPE_3X4
-            and tau.shape == _SHAPE_3
-            and A.dtype is _F64
-            and tau.dtype is _F64
-            and rec.dtype is _F64
-            and rec.ndim == 2
-            and rec.shape[1] == 7
-            and 0 <= k < rec.shape[0]
-        )
+    def solve_into(self, A: FloatArray, tau: FloatArray, record: AllocationRecord, k: int) -> None:
+        """:meth:`solve` for the simulation loop: its answer written into row k of ``record``.
 
-    def solve_into(self, A: FloatArray, tau: FloatArray, rec: FloatArray, k: int) -> None:
-        """:meth:`solve` for the simulation loop: its answer written into row k of ``rec``.
-
-        ``rec[k] = [F (m) [N], status code (:data:`STATUS_CODES`), residual [N·m], margin]``.
-        The same tensions and evidence as :meth:`solve` (subclasses may use a compiled kernel
-        for the common case and must then give the same answer to rounding); no
-        :class:`Allocation` object is made. The checks and errors are those of :meth:`solve`:
-        anything a compiled path does not accept (other shapes or dtypes, non-finite input)
-        goes through :meth:`solve`.
+        The same code as :meth:`solve` (allocators with a compiled kernel run it on the
+        record's row directly, :meth:`solve` runs it on a row of its own), so both give the
+        same tensions and evidence bit for bit; no :class:`Allocation` object is made. The
+        checks and errors are those of :meth:`solve`.
 
         Raises:
-            ShapeError: ``rec`` is not a 2-D array of m + 3 columns.
-            InvalidArgument: ``k`` is not a row of ``rec``.
+            InvalidArgument: ``record`` is not an :class:`AllocationRecord`, or ``k`` is not one
+                of its rows.
+            ShapeError: The record is not for A's number of cables.
             (and what :meth:`solve` raises)
         """
-        write_record(rec, k, self.solve(A, tau))
+        if type(record) is not AllocationRecord:
+            raise InvalidArgument(
+                f"solve_into writes into an AllocationRecord, got {type(record).__name__}"
+            )
+        record.check_row(k)
+        if not self._row_solver:
+            alloc = self.solve(A, tau)
+            record.write(k, alloc)
+            self._previous = record.data[k, : record.m]
+            return
+        A, tau = checked_problem(A, tau)
+        m = A.shape[1]
+        if m != record.m:
+            raise ShapeError("record", f"a record for {m} cables", f"{record.m} cables")
+        if m != self._m:
+            self._configure(m)
+        row = record.data[k]
+        self._solve_row(A, tau, row)
+        self._previous = row[:m]
+        self._raise_if_strict(row, tau)
 
-    @abc.abstractmethod
+    _row_solver = False
+    """True for allocators that implement :meth:`_solve_row` (their ``_solve`` is then built
+    on it)."""
+
+    def _solve_row(self, A: FloatArray, tau: FloatArray, row: FloatArray) -> str:
+        """Solve one checked problem into a record row; returns the method's name."""
+        raise NotImplementedError  # pragma: no cover
+
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
-        """Solve one checked problem; ``t0`` is the ``perf_counter`` at the start of solve."""
+        """Solve one checked problem; ``t0`` is the ``perf_counter`` at the start of solve.
+
+        Subclasses implement this (building the result with :func:`make_allocation`) or,
+        for a compiled path shared with :meth:`solve_into`, :meth:`_solve_row`.
+        """
+        if not self._row_solver:
+            raise NotImplementedError(
+                f"{type(self).__name__} implements neither _solve nor _solve_row"
+            )
+        row = np.empty(self._m + _k.EVIDENCE)
+        method = self._solve_row(A, tau, row)
+        return view_allocation(
+            row, self._m, method, time.perf_counter() - t0, math.hypot(*tau.tolist())
+        )
 
 
-def write_record(rec: FloatArray, k: int, alloc: Allocation) -> None:
-    """rec[k] = [F, status code, residual, margin] (see :meth:`Allocator.solve_into`).
+def checked_problem(A: ArrayLike, tau: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """A and τ as C-contiguous float64 arrays of shapes (n, m) and (n,), finite.
 
     Raises:
-        ShapeError: ``rec`` is not a 2-D array of m + 3 columns.
-        InvalidArgument: ``k`` is not a row of ``rec``.
+        ShapeError: Not arrays of numbers, or shapes that do not match (n, m ≥ 1).
+        NonFiniteError: NaN or inf in A or τ (the index of the first one).
     """
-    m = alloc.tensions.size
-    shape = np.shape(rec)
-    if len(shape) != 2 or shape[1] != m + 3:
-        raise ShapeError("rec", f"(k, {m + 3}): [F ({m}), status, residual, margin]", shape)
-    if not 0 <= k < shape[0]:
-        raise InvalidArgument(f"row k = {k} is outside the record's {shape[0]} rows")
-    row = rec[k]
-    row[:m] = alloc.tensions
-    row[m] = STATUS_CODES[alloc.status]
-    row[m + 1] = alloc.residual
-    row[m + 2] = alloc.margin
-
-
-def evidence(
-    A: FloatArray, tau: FloatArray, F: FloatArray, lo: FloatArray, hi: FloatArray
-) -> tuple[float, float, float]:
-    """Residual ‖A F − τ‖ [N·m], largest bound violation [N] and smallest slack [N] of F."""
-    r = A @ F - tau
-    residual = math.sqrt(r.dot(r))  # = np.linalg.norm(r), bit for bit, without its overhead
-    worst = max((lo - F).max(), (F - hi).max()).item()
-    return residual, max(worst, 0.0), -worst
-
-
-_ALLOCATION_FIELDS = (
-    "tensions",
-    "status",
-    "residual",
-    "bound_violation",
-    "margin",
-    "iterations",
-    "solve_time",
-    "tau_norm",
-    "method",
-)
-if tuple(f.name for f in fields(Allocation)) != _ALLOCATION_FIELDS:  # pragma: no cover
-    raise ImportError("new_allocation must set every field of Allocation, in order")
-_SETTERS = tuple(getattr(Allocation, name).__set__ for name in _ALLOCATION_FIELDS)
-
-
-def new_allocation(
-    tensions: FloatArray,
-    status: Status,
-    residual: float,
-    bound_violation: float,
-    margin: float,
-    iterations: int,
-    solve_time: float,
-    tau_norm: float,
-    method: str,
-) -> Allocation:
-    """``Allocation(...)`` for the hot path: the same frozen object, built in half the time.
-
-    A frozen dataclass's ``__init__`` sets each field through ``object.__setattr__``
-    (≈ 1.3 µs for nine fields); this sets the slots through their descriptors (≈ 0.7 µs).
-    """
-    alloc = object.__new__(Allocation)
-    s0, s1, s2, s3, s4, s5, s6, s7, s8 = _SETTERS
-    s0(alloc, tensions)
-    s1(alloc, status)
-    s2(alloc, residual)
-    s3(alloc, bound_violation)
-    s4(alloc, margin)
-    s5(alloc, iterations)
-    s6(alloc, solve_time)
-    s7(alloc, tau_norm)
-    s8(alloc, method)
-    return alloc
+    try:  # float64 C arrays pass as they are; anything else is converted (float32 too)
+        if not (type(A) is np.ndarray and A.dtype is _F64 and A.flags.c_contiguous):
+            A = np.ascontiguousarray(A, dtype=_F64)
+        if not (type(tau) is np.ndarray and tau.dtype is _F64 and tau.flags.c_contiguous):
+            tau = np.ascontiguousarray(tau, dtype=_F64)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError("A, tau", "(n, m) and (n,) arrays of numbers", str(exc)) from None
+    if A.ndim != 2 or tau.shape != (A.shape[0],) or A.size == 0:
+        raise ShapeError("A, tau", "(n, m) and (n,) with n, m >= 1", f"{A.shape} and {tau.shape}")
+    # A finite iff the sum of its entries' squares is (one BLAS call; overflow of huge
+    # finite entries falls through to the exact check)
+    flat = A.ravel()
+    if not math.isfinite(flat.dot(flat)) and not np.isfinite(A).all():
+        bad = np.argwhere(~np.isfinite(A))[0]
+        raise NonFiniteError("A", tuple(int(i) for i in bad))
+    # hypot is inf or nan when an entry is (and finite for finite entries unless ‖τ‖
+    # overflows): one C call on the floats instead of numpy reductions on a tiny array
+    if not math.isfinite(math.hypot(*tau.tolist())) and not np.isfinite(tau).all():
+        raise NonFiniteError("tau", int(np.flatnonzero(~np.isfinite(tau))[0]))
+    return A, tau
 
 
 def make_allocation(
@@ -493,16 +531,38 @@ def make_allocation(
     iterations: int = 0,
     margin: float | None = None,
 ) -> Allocation:
-    """Build an :class:`Allocation` with its evidence computed from F."""
-    residual, violation, slack = evidence(A, tau, F, lo, hi)
-    return new_allocation(
+    """Build an :class:`Allocation` with its evidence computed from F.
+
+    The evidence (residual, bound violation, slack and, for one redundant cable, the width of
+    the λ interval around F) is computed by the engine's kernel. ``margin``, when given, is
+    stored as the interval width instead (an allocator that knows the width of τ's interval,
+    e.g. a negative one for an infeasible τ).
+
+    Raises:
+        AllocationError: F is not finite (an allocator must never return NaN or inf).
+    """
+    from cdrr_pin.errors import AllocationError
+
+    n, m = A.shape
+    F = np.ascontiguousarray(F, dtype=_F64)
+    if F.shape != (m,):
+        raise ShapeError("tensions", (m,), F.shape)
+    if not np.isfinite(F).all():
+        raise AllocationError(
+            f"{method} produced non-finite tensions {F.tolist()} for tau={tau.tolist()} N·m; "
+            "the torque or the structure matrix is out of the range this method handles"
+        )
+    row = np.empty(m + _k.EVIDENCE)
+    _k.evidence_into(
+        A,
+        tau,
         F,
-        status,
-        residual,
-        violation,
-        slack if margin is None else margin,
-        iterations,
-        time.perf_counter() - t0,
-        math.sqrt(tau.dot(tau)),
-        method,
+        np.ascontiguousarray(lo, _F64),
+        np.ascontiguousarray(hi, _F64),
+        float(STATUS_CODES[status]),
+        int(iterations),
+        row,
     )
+    if margin is not None and m == n + 1:
+        row[m + _WIDTH] = margin
+    return view_allocation(row, m, method, time.perf_counter() - t0, math.hypot(*tau.tolist()))

@@ -28,33 +28,19 @@ active-set Newton method otherwise (warm-started with OSQP's multipliers), and t
 
 from __future__ import annotations
 
-import math
-import time
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cdrr_pin.allocation._kernels import certify_into as _certify_into
-from cdrr_pin.allocation.base import (
-    CERTIFY_TOL,
-    FEASIBILITY_TOL,
-    Allocation,
-    Allocator,
-    FloatArray,
-    Status,
-    make_allocation,
-    new_allocation,
-    write_record,
-)
-from cdrr_pin.allocation.exact import certified_tensions, exact_solve
-from cdrr_pin.allocation.interval import (
-    interval_tensions,
-    lambda_interval,
-    null_and_particular,
-    null_and_particular_any,
-)
+from cdrr_pin.allocation import _kernels as _k
+from cdrr_pin.allocation.base import CERTIFY_TOL, Allocator, FloatArray
+from cdrr_pin.allocation.exact import METHOD_NAMES
 from cdrr_pin.errors import InvalidArgument
+
+OSQP_RANGE = 1e20
+"""Entries of A or τ beyond this magnitude skip OSQP (its own infinity is 1e30, and it raises
+on data near it) and go to the exact method directly [N·m/N, N·m]."""
 
 DEFAULT_SETTINGS: dict[str, Any] = {
     "eps_abs": 1e-6,
@@ -179,38 +165,9 @@ class OsqpAllocator(Allocator):
 
     def _on_configure(self, m: int) -> None:
         self._solver = None
-        # solve_into's compiled certificate: 3×4 problems whose box and reference do not
-        # depend on the previous answer (no "previous" reference; the rate limit is checked
-        # at each call)
-        self._compiled = m == 4 and self._reference_mode != "previous"
-        self._row = np.empty((1, 7))  # the 3×4 certificate's scratch record row
+        self._nu = np.zeros(0)
 
-    def solve_into(self, A: FloatArray, tau: FloatArray, rec: FloatArray, k: int) -> None:
-        """:meth:`solve` into row k of ``rec`` (see :meth:`Allocator.solve_into`).
-
-        The same OSQP calls; for 3×4 problems (without a rate limit or a ``"previous"``
-        reference) the certificate and the margin are computed by a compiled kernel, and a
-        failed certificate goes on to the same fallback as :meth:`solve`.
-        """
-        if not (self._solver is not None and self._compiled_ok(A, tau, rec, k)):
-            super().solve_into(A, tau, rec, k)
-            return
-        tau_norm = math.hypot(*tau.tolist())
-        flat = A.ravel()
-        if not (math.isfinite(tau_norm) and math.isfinite(flat.dot(flat))):
-            super().solve_into(A, tau, rec, k)  # solve raises its NonFiniteError
-            return
-        t0 = time.perf_counter()
-        status_ok, iters, sol, y, lo, hi, c = self._run(A, tau)
-        if status_ok and _certify_into(
-            A, tau, self._h, c, lo, hi, y, CERTIFY_TOL * (1.0 + tau_norm), rec, k
-        ):
-            self._previous = rec[k, :4]
-            return
-        alloc = self._answer(A, tau, t0, status_ok, iters, sol, y, lo, hi, c)
-        self._previous = alloc.tensions
-        self._raise_if_strict(alloc, tau)
-        write_record(rec, k, alloc)
+    _row_solver = True
 
     def _run(
         self, A: FloatArray, tau: FloatArray
@@ -252,98 +209,56 @@ class OsqpAllocator(Allocator):
             y = res.y
         return status_ok, iters, sol, y, lo, hi, c
 
-    def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
-        status_ok, iters, sol, y, lo, hi, c = self._run(A, tau)
-        return self._answer(A, tau, t0, status_ok, iters, sol, y, lo, hi, c)
+    def _in_range(self, A: FloatArray, tau: FloatArray) -> bool:
+        """Whether OSQP can take the data (entries within :data:`OSQP_RANGE`)."""
+        big = max(float(np.abs(A).max()), float(np.abs(tau).max()))
+        return big <= OSQP_RANGE
 
-    def _answer(
-        self,
-        A: FloatArray,
-        tau: FloatArray,
-        t0: float,
-        status_ok: bool,
-        iters: int,
-        sol: Any,
-        y: FloatArray,
-        lo: FloatArray,
-        hi: FloatArray,
-        c: FloatArray,
-    ) -> Allocation:
-        """Certify OSQP's answer, or replace it by the exact fallback."""
+    def _solve_row(self, A: FloatArray, tau: FloatArray, row: FloatArray) -> str:
+        """OSQP, its certificate, and the exact fallback, into a record row."""
         n, m = A.shape
-        small = n == 3 and m == 4
-        tau_norm = math.sqrt(tau.dot(tau))
+        iters = 0
+        status_ok = False
+        y: Any = None
+        sol: Any = None
+        if self._in_range(A, tau):
+            try:
+                status_ok, iters, sol, y, lo, hi, c = self._run(A, tau)
+            except (ValueError, self._osqp_module.OSQPException):  # e.g. data beyond its range
+                self._solver = None  # rebuilt on the next call
+                status_ok = False
+                lo, hi = self._box()
+                c = self._target()
+        else:
+            lo, hi = self._box()
+            c = self._target()
         if status_ok:
-            tol_cert = CERTIFY_TOL * (1.0 + tau_norm)
-            if small:
-                row = self._row
-                if _certify_into(A, tau, self._h, c, lo, hi, y, tol_cert, row, 0):
-                    return new_allocation(
-                        row[0, :4].copy(),
-                        Status.OPTIMAL,
-                        float(row[0, 5]),
-                        0.0,  # bound violation: F(ν) is clipped to the box
-                        float(row[0, 6]),
-                        iters,
-                        time.perf_counter() - t0,
-                        tau_norm,
-                        "osqp",
-                    )
-            else:
-                cert_a = certified_tensions(A, tau, self._h, c, lo, hi, y[:n], tol_cert)
-                if cert_a is not None:
-                    Fc, residual = cert_a
-                    if m == n + 1:
-                        margin = self._interval_margin(A, Fc, lo, hi)
-                    else:
-                        margin = min((Fc - lo).min(), (hi - Fc).min()).item()
-                    return new_allocation(
-                        Fc,
-                        Status.OPTIMAL,
-                        residual,
-                        0.0,  # bound violation: F(ν) is clipped to the box
-                        margin,
-                        iters,
-                        time.perf_counter() - t0,
-                        tau_norm,
-                        "osqp",
-                    )
+            tol_cert = CERTIFY_TOL * (1.0 + _k.norm(tau))
+            if _k.certify_into(A, tau, self._h, c, lo, hi, y, tol_cert, row):
+                row[m + _k.ITERATIONS] = iters
+                return "osqp"
             if not self.fallback:
                 F = np.clip(sol.x, lo, hi)
-                return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, "osqp", t0, iters)
+                _k.evidence_into(A, tau, F, lo, hi, _k.INACCURATE, iters, row)
+                return "osqp"
         elif not self.fallback:
-            F = np.clip(np.nan_to_num(sol.x), lo, hi)
-            return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, "osqp", t0, iters)
-        tol_res = FEASIBILITY_TOL * (1.0 + tau_norm)
-        fb_margin: float | None = None
+            x = np.zeros(m) if sol is None else np.nan_to_num(sol.x, posinf=0.0, neginf=0.0)
+            _k.evidence_into(A, tau, np.clip(x, lo, hi), lo, hi, _k.INACCURATE, iters, row)
+            return "osqp"
         if m == n + 1:  # one redundant cable: the closed-form interval method (Eqs. 10-15)
-            sol_i = null_and_particular_any(A, tau)
-            if sol_i is not None:
-                Fl, fb_margin = interval_tensions(
-                    sol_i[0], sol_i[1], lo.tolist(), hi.tolist(), self._h.tolist(), c.tolist()
-                )
-                if Fl is not None:
-                    F = np.array(Fl)
-                    return make_allocation(
-                        A, tau, F, lo, hi, Status.FALLBACK, "interval", t0, iters, fb_margin
-                    )
-        nu0 = y[:n] if status_ok and np.isfinite(y).all() else None
-        F, feasible, method, it = exact_solve(A, tau, self._h, c, lo, hi, nu0, tol_res)
-        status = Status.FALLBACK if feasible else Status.INFEASIBLE
+            if _k.interval_into(A, tau, lo, hi, self._h, c, True, row) == 1:
+                row[_k.STATUS + m] = _k.FALLBACK
+                row[_k.ITERATIONS + m] = iters
+                return "interval"
+        nu = self._nu
+        if nu.shape[0] != n:
+            nu = self._nu = np.zeros(n)
+        warm = status_ok and y is not None and bool(np.isfinite(y[:n]).all())
+        if warm:
+            nu[:] = y[:n]
+        code = _k.exact_into(A, tau, self._h, c, lo, hi, nu, warm, _k.FALLBACK, row)
+        row[_k.ITERATIONS + m] += iters
         # warm start the next call from the exact answer, not from OSQP's failed one
-        if self._fast:
-            self._raw.warm_start(F, np.zeros(n + m))
-        return make_allocation(A, tau, F, lo, hi, status, method, t0, iters + it, fb_margin)
-
-    @staticmethod
-    def _interval_margin(A: FloatArray, F: FloatArray, lo: FloatArray, hi: FloatArray) -> float:
-        """Width of the feasible λ interval (Eq. 15) for one redundant cable [N].
-
-        The interval of λ in F + ξ λ for any solution F of A F = τ (here the certified
-        tensions) has the width of the one around F_p: only ξ is needed.
-        """
-        sol = null_and_particular(A, np.zeros(A.shape[0]))
-        if sol is None:
-            return -math.inf
-        lam_lo, lam_hi = lambda_interval(F.tolist(), sol[0].tolist(), lo.tolist(), hi.tolist())
-        return lam_hi - lam_lo
+        if self._fast and self._solver is not None:
+            self._raw.warm_start(row[:m].copy(), np.zeros(n + m))
+        return METHOD_NAMES[code]

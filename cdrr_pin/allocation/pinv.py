@@ -8,20 +8,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from cdrr_pin.allocation._kernels import null_and_particular
+from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.base import Allocation, Allocator, FloatArray, Status, make_allocation
+from cdrr_pin.errors import AllocationError
 
 
 class PseudoInverseAllocator(Allocator):
     """F = A⁺τ = Aᵀ(AAᵀ)⁻¹τ (Eqs. 11-12), bounds ignored; status ``"unconstrained"``.
 
-    The allocation still reports the bound violation and the smallest slack (``margin``,
-    negative when a tension is below f_min), so ``ok`` tells whether the pseudo-inverse happens
-    to be admissible.
+    The allocation still reports the bound violation and the smallest slack (negative when a
+    tension is below f_min), so ``ok`` tells whether the pseudo-inverse happens to be
+    admissible.
 
     Args:
         f_min: Lower bounds [N] (reported against, not enforced).
         f_max: Upper bounds [N] (reported against, not enforced).
+
+    Raises:
+        AllocationError: (from ``solve``) A⁺τ overflows the float range (a torque far beyond
+            anything physical for this A); the message says so.
     """
 
     name = "pinv"
@@ -30,11 +35,20 @@ class PseudoInverseAllocator(Allocator):
         super().__init__(f_min, f_max)  # type: ignore[arg-type]
 
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
+        n, m = A.shape
         F: FloatArray | None = None
-        if A.shape == (3, 4):
-            xi, fp = np.empty(4), np.empty(4)
-            if null_and_particular(A, tau, xi, fp):
+        if m == n + 1:
+            xi, fp = np.empty(m), np.empty(m)
+            if _k.null_and_particular(A, tau, xi, fp):
                 F = fp
-        if F is None:
-            F = np.asarray(np.linalg.lstsq(A, tau, rcond=None)[0], dtype=np.float64)
+        if F is None or not np.isfinite(F).all():
+            # scaled so that huge torques do not overflow inside LAPACK (A⁺ is linear)
+            s = float(np.abs(tau).max()) or 1.0
+            with np.errstate(over="ignore", invalid="ignore"):
+                F = np.asarray(np.linalg.lstsq(A, tau / s, rcond=None)[0], dtype=np.float64) * s
+        if not np.isfinite(F).all():
+            raise AllocationError(
+                f"the pseudo-inverse tensions A⁺τ for tau={tau.tolist()} N·m overflow the float "
+                "range; the torque is far beyond what this structure matrix can give"
+            )
         return make_allocation(A, tau, F, self._lo, self._hi, Status.UNCONSTRAINED, "pinv", t0)

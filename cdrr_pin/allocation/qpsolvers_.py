@@ -11,21 +11,24 @@ the result is never NaN.
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.base import (
     CERTIFY_TOL,
-    FEASIBILITY_TOL,
     Allocation,
     Allocator,
     FloatArray,
     Status,
     make_allocation,
+    view_allocation,
 )
-from cdrr_pin.allocation.exact import certify, exact_solve
+from cdrr_pin.allocation.exact import METHOD_NAMES, certify
+from cdrr_pin.allocation.osqp_ import OSQP_RANGE
 from cdrr_pin.errors import SolverNotFound
 
 INSTALL_HINT = "https://qpsolvers.github.io/qpsolvers/installation.html"
@@ -91,24 +94,30 @@ class QpsolversAllocator(Allocator):
     def _solve(self, A: FloatArray, tau: FloatArray, t0: float) -> Allocation:
         import qpsolvers
 
-        n = A.shape[0]
+        n, m = A.shape
         lo, hi = self._box()
         c = self._target()
-        problem = qpsolvers.Problem(
-            P=np.diag(self._h), q=-self._h * c, A=A, b=tau, lb=lo, ub=np.minimum(hi, 1e20)
-        )
-        sol = qpsolvers.solve_problem(problem, solver=self.solver, **self.solver_options)
-        tol_res = FEASIBILITY_TOL * (1.0 + math.sqrt(float(tau @ tau)))
-        x = sol.x
-        if sol.found and x is not None and np.isfinite(x).all():
-            y = sol.y if sol.y is not None else np.full(n, np.nan)
-            Fc = certify(
-                A, tau, self._h, c, lo, hi, y, CERTIFY_TOL * (1.0 + float(tau @ tau) ** 0.5)
+        tau_norm = _k.norm(tau)
+        sol = None
+        if max(float(np.abs(A).max()), float(np.abs(tau).max())) <= OSQP_RANGE:
+            problem = qpsolvers.Problem(
+                P=np.diag(self._h), q=-self._h * c, A=A, b=tau, lb=lo, ub=np.minimum(hi, 1e20)
             )
+            try:
+                sol = qpsolvers.solve_problem(problem, solver=self.solver, **self.solver_options)
+            except Exception:
+                sol = None
+        x = None if sol is None else sol.x
+        if sol is not None and sol.found and x is not None and np.isfinite(x).all():
+            y = sol.y if sol.y is not None else np.full(n, np.nan)
+            Fc = certify(A, tau, self._h, c, lo, hi, y, CERTIFY_TOL * (1.0 + tau_norm))
             if Fc is not None:
                 return make_allocation(A, tau, Fc, lo, hi, Status.OPTIMAL, self.name, t0)
             F = np.clip(x, lo, hi)
             return make_allocation(A, tau, F, lo, hi, Status.INACCURATE, self.name, t0)
-        F, feasible, method, it = exact_solve(A, tau, self._h, c, lo, hi, None, tol_res)
-        status = Status.FALLBACK if feasible else Status.INFEASIBLE
-        return make_allocation(A, tau, F, lo, hi, status, method, t0, it)
+        row = np.empty(m + _k.EVIDENCE)
+        nu = np.zeros(n)
+        code = _k.exact_into(A, tau, self._h, c, lo, hi, nu, False, _k.FALLBACK, row)
+        return view_allocation(
+            row, m, METHOD_NAMES[code], time.perf_counter() - t0, math.hypot(*tau.tolist())
+        )

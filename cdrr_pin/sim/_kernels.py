@@ -14,14 +14,19 @@ from cdrr_pin._jit import kernel
 
 @kernel
 def applied_into(
-    A: np.ndarray, rec: np.ndarray, k: int, omega: np.ndarray, disturbed: bool, out: np.ndarray
+    A: np.ndarray,
+    tensions: np.ndarray,
+    k: int,
+    omega: np.ndarray,
+    disturbed: bool,
+    out: np.ndarray,
 ) -> None:
-    """out[k] = A (F + Ω_k) [N·m] with F = rec[k, :m] (Eq. 6); Ω only when ``disturbed``."""
+    """out[k] = A (F + Ω_k) [N·m] with F = tensions[k] (Eq. 6); Ω only when ``disturbed``."""
     n, m = A.shape
     for i in range(n):
         s = 0.0
         for j in range(m):
-            f = rec[k, j] + omega[k, j] if disturbed else rec[k, j]
+            f = tensions[k, j] + omega[k, j] if disturbed else tensions[k, j]
             s += A[i, j] * f
         out[k, i] = s
 

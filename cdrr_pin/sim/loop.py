@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from cdrr_pin.allocation.base import write_record
+from cdrr_pin.allocation.record import AllocationRecord
 from cdrr_pin.errors import InvalidArgument, SimulationDiverged, UnstableTimeStep
 from cdrr_pin.sim._kernels import applied_into as _applied_into
 from cdrr_pin.sim._kernels import finish_into as _finish_into
@@ -298,13 +298,14 @@ class Simulation:
 
         # Records are preallocated and written row by row, each row once: the controller gets
         # q_k, v_k as rows of the state records (never modified afterwards). The allocator
-        # writes rec[k] = [F (m), status code, residual, margin]; the commanded torques (new
-        # arrays from the controller) are collected in a list and stacked at the end.
+        # writes row k of the allocation record (tensions and evidence); the commanded torques
+        # (new arrays from the controller) are collected in a list and stacked at the end.
         q_rec = np.empty((k_all, n))
         v_rec = np.empty((k_all, n))
         q_rec[0], v_rec[0] = self.q0, self.v0
         app_rec = np.empty((k_all, n))
-        rec = np.empty((k_all, m + 3))
+        record = AllocationRecord(k_all, m)
+        tensions = record.tensions  # a view of the record's tension columns
         tau_rec: list[FloatArray] = []
         a_mat = np.empty((n, m))  # A(q_k), overwritten every step
 
@@ -343,8 +344,8 @@ class Simulation:
             structure_into(geo_model, geo_data, q, a_mat)
             tau = torque(k * dt, q, v, q_d, v_d, a_d)
             tau_rec.append(tau)
-            solve_into(a_mat, tau, rec, k)
-            _applied_into(a_mat, rec, k, omega_all, omega_on[k], app_rec)
+            solve_into(a_mat, tau, record, k)
+            _applied_into(a_mat, tensions, k, omega_all, omega_on[k], app_rec)
             if k == steps:
                 break
             applied = app_rec[k]
@@ -361,7 +362,7 @@ class Simulation:
                 vv = _finish_into(c_next, b, aba(model, data, qs, vs, applied), q_rec, v_rec, k + 1)
             elif rk4:
                 # the same RK4 with the tensions held and A(q_s) at every stage
-                f_applied = rec[k, :m] + omega_all[k] if omega_on[k] else rec[k, :m]
+                f_applied = tensions[k] + omega_all[k] if omega_on[k] else tensions[k]
                 _stage_into(c_stage2, b, 2, aba(model, data, q, v, applied), qs, vs)
                 tau_s = structure_into(geo_model, geo_data, qs, a_stage).dot(f_applied)
                 _stage_into(c_stage3, b, 3, aba(model, data, qs, vs, tau_s), qs, vs)
@@ -394,18 +395,15 @@ class Simulation:
             progress(1.0)
 
         kept = k + 1  # samples 0..k: the diverged state itself is not recorded
-        result = self._result(  # rec[k] = [F (m), status, residual, margin]
+        result = self._result(
             kept,
             t_grid,
             q=q_rec[:kept],
             v=v_rec[:kept],
             tau_cmd=np.array(tau_rec[:kept]),
             tau_app=app_rec[:kept],
-            f=rec[:kept, :m],
+            record=record,
             omega=omega_all,
-            status=rec[:kept, m].astype(np.int8),
-            residual=rec[:kept, m + 1],
-            margin=rec[:kept, m + 2],
             plant_idx=plant_idx,
             wall=wall,
             steps=steps,
@@ -434,11 +432,8 @@ class Simulation:
         v: FloatArray,
         tau_cmd: FloatArray,
         tau_app: FloatArray,
-        f: FloatArray,
+        record: AllocationRecord,
         omega: FloatArray,
-        status: NDArray[np.int8],
-        margin: FloatArray,
-        residual: FloatArray,
         plant_idx: NDArray[np.int8],
         wall: float,
         steps: int,
@@ -474,11 +469,13 @@ class Simulation:
             hand_des=np.array(traj.hand_des[:kept]),
             tau_cmd=tau_cmd[:kept],
             tau_applied=tau_app[:kept],
-            tensions=f[:kept],
+            tensions=record.tensions[:kept],
             disturbance=omega[:kept],
-            status=status[:kept],
-            margin=margin[:kept],
-            residual=residual[:kept],
+            status=record.status[:kept],
+            residual=record.residual[:kept],
+            bound_violation=record.bound_violation[:kept],
+            interval_width=record.interval_width[:kept],
+            slack=record.slack[:kept],
             plant_index=plant_idx[:kept],
             lower_limits=robot.lower_limits,
             upper_limits=robot.upper_limits,
@@ -562,27 +559,29 @@ def warm_up(
     ref.setflags(write=False)
     try:
         tau = controller.torque(0.0, q0, v0, ref[0], ref[1], ref[2])
-        rec = np.zeros((1, m + 3))
-        _solve_into(allocator)(a_mat, np.asarray(tau, dtype=np.float64), rec, 0)
+        record = AllocationRecord(1, m)
+        _solve_into(allocator)(a_mat, np.asarray(tau, dtype=np.float64), record, 0)
     finally:
         controller.reset()
         allocator.reset()
     states = np.zeros((1, n))
-    _applied_into(a_mat, rec, 0, np.zeros((1, m)), True, states)
+    _applied_into(a_mat, record.tensions, 0, np.zeros((1, m)), True, states)
     b = np.zeros((6, n))
     coef = np.zeros((2, 6))
     _stage_into(coef, b, 2, zeros, np.empty(n), np.empty(n))
     _finish_into(coef, b, zeros, states, np.zeros((1, n)), 0)
 
 
-def _solve_into(allocator: Any) -> Callable[[FloatArray, FloatArray, FloatArray, int], None]:
+def _solve_into(
+    allocator: Any,
+) -> Callable[[FloatArray, FloatArray, AllocationRecord, int], None]:
     """The allocator's ``solve_into``, or an adapter for one that only has ``solve``."""
     method = getattr(allocator, "solve_into", None)
     if method is not None:
         return method  # type: ignore[no-any-return,unused-ignore]
 
-    def solve_into(A: FloatArray, tau: FloatArray, rec: FloatArray, k: int) -> None:
-        write_record(rec, k, allocator.solve(A, tau))
+    def solve_into(A: FloatArray, tau: FloatArray, record: AllocationRecord, k: int) -> None:
+        record.write(k, allocator.solve(A, tau))
 
     return solve_into
 

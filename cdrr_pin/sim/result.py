@@ -33,10 +33,13 @@ _ARRAYS = (
     "tensions",
     "disturbance",
     "status",
-    "margin",
     "residual",
+    "bound_violation",
+    "interval_width",
+    "slack",
     "plant_index",
 )
+_EVIDENCE = ("bound_violation", "interval_width", "slack")  # NaN when read from older files
 
 
 def trapezoid(y: FloatArray, t: FloatArray) -> float:
@@ -53,7 +56,10 @@ class SimResult:
 
     At each sample: the state (q, v), the reference (q_des, v_des, a_des), the hand position and
     its desired position (hand path X_des(t)), the commanded torque τ_cmd, the allocator's
-    tensions F with their status and margin, the disturbance Ω and the torque the plant
+    tensions F with their evidence (the fields of
+    :class:`~cdrr_pin.allocation.AllocationRecord`: status, residual [N·m], bound violation
+    [N], interval width [N] for one redundant cable, slack [N]), the disturbance Ω and the
+    torque the plant
     received τ = A(q_k)(F + Ω) (held over [t_k, t_k+1)). Units: s, rad, rad/s, rad/s², m,
     N·m, N.
     """
@@ -71,12 +77,19 @@ class SimResult:
     tensions: FloatArray
     disturbance: FloatArray
     status: NDArray[np.int8]
-    margin: FloatArray
     residual: FloatArray
+    bound_violation: FloatArray
+    interval_width: FloatArray
+    slack: FloatArray
     plant_index: NDArray[np.int8]
     lower_limits: FloatArray
     upper_limits: FloatArray
     meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def margin(self) -> FloatArray:
+        """The same as :attr:`slack`: smallest distance of the tensions from a bound [N]."""
+        return self.slack
 
     # --- metrics ------------------------------------------------------------------------------
     @property
@@ -155,7 +168,11 @@ class SimResult:
     def load(cls, path: str | os.PathLike[str]) -> SimResult:
         """Read a result written by :meth:`save`."""
         with np.load(Path(path), allow_pickle=False) as data:
-            kwargs: dict[str, Any] = {name: data[name] for name in _ARRAYS}
+            kwargs: dict[str, Any] = {
+                name: data[name] if name in data.files else np.full(len(data["t"]), np.nan)
+                for name in _ARRAYS
+                if name in data.files or name in _EVIDENCE
+            }
             kwargs["lower_limits"] = data["lower_limits"]
             kwargs["upper_limits"] = data["upper_limits"]
             kwargs["meta"] = json.loads(str(data["meta"]))

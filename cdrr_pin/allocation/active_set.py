@@ -1,0 +1,95 @@
+"""Exact minimum-norm bounded tensions for any redundancy: the dual active-set method.
+
+:class:`ActiveSetAllocator` runs the engine's exact method (one compiled kernel,
+:func:`cdrr_pin.allocation._kernels.exact_into`): semismooth Newton on the dual of
+
+.. math::
+
+    \\min_F \\tfrac12 (F - c)^T H (F - c) \\quad \\text{s.t.} \\quad A F = \\tau,
+    \\quad lo \\le F \\le hi
+
+which is an active-set method on the cables (a cable is free while c − H⁻¹Aᵀν is strictly
+inside its bounds) ending with one exact linear solve on the final free set. It starts from the
+previous call's multipliers, so along a smooth motion the previous active set is usually the
+right one and the first Newton step lands on the answer. An infeasible τ gives the bounded
+tensions with the least wrench error ‖A F − τ‖ (an exact active-set method for bounded least
+squares), the minimum-norm ones among those.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cdrr_pin.allocation import _kernels as _k
+from cdrr_pin.allocation.base import Allocator, FloatArray
+from cdrr_pin.allocation.exact import METHOD_NAMES
+
+_NAMES = {
+    code: "active-set" if code == _k.M_DUAL_NEWTON else name for code, name in METHOD_NAMES.items()
+}
+
+
+class ActiveSetAllocator(Allocator):
+    """Exact minimum-norm (or weighted, reference-tracking) tensions within bounds, any n×m.
+
+    The dual active-set (semismooth Newton) method, warm-started from the previous call's
+    multipliers (and so from its active set); status ``"optimal"`` when the tensions give τ,
+    ``"infeasible"`` (least wrench error, then minimum norm) otherwise. A warm start never
+    decides feasibility: when it does not converge, the method starts again from zero.
+
+    Args:
+        f_min: Lower bounds [N], scalar or per cable.
+        f_max: Upper bounds [N], scalar or per cable.
+        warm_start: Start from the previous call's multipliers (default True).
+        **options: ``weights``, ``reference``, ``max_rate``, ``dt``, ``strict`` as in
+            :class:`~cdrr_pin.allocation.base.Allocator`.
+    """
+
+    name = "active-set"
+    _row_solver = True
+
+    def __init__(
+        self,
+        f_min: object,
+        f_max: object,
+        *,
+        warm_start: bool = True,
+        weights: object = None,
+        reference: object = None,
+        max_rate: float | None = None,
+        dt: float | None = None,
+        strict: bool = False,
+    ) -> None:
+        super().__init__(
+            f_min,  # type: ignore[arg-type]
+            f_max,  # type: ignore[arg-type]
+            weights=weights,  # type: ignore[arg-type]
+            reference=reference,  # type: ignore[arg-type]
+            max_rate=max_rate,
+            dt=dt,
+            strict=strict,
+        )
+        self.warm_start = bool(warm_start)
+        self._nu = np.zeros(0)
+        self._warm = False
+
+    def reset(self) -> None:
+        """Forget the previous tensions and the warm start."""
+        super().reset()
+        self._warm = False
+        self._nu[:] = 0.0
+
+    def _on_configure(self, m: int) -> None:
+        self._nu = np.zeros(0)
+        self._warm = False
+
+    def _solve_row(self, A: FloatArray, tau: FloatArray, row: FloatArray) -> str:
+        nu = self._nu
+        if nu.shape[0] != A.shape[0]:
+            nu = self._nu = np.zeros(A.shape[0])
+            self._warm = False
+        lo, hi = self._box()
+        warm = self._warm and self.warm_start
+        code = _k.exact_into(A, tau, self._h, self._target(), lo, hi, nu, warm, _k.OPTIMAL, row)
+        self._warm = True
+        return _NAMES[code]
