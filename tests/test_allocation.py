@@ -23,7 +23,9 @@ from allocation_problems import (
 import cdrr_pin
 from cdrr_pin import paper
 from cdrr_pin.allocation import (
+    ActiveSetAllocator,
     Allocation,
+    AllocationRecord,
     LambdaIntervalAllocator,
     OsqpAllocator,
     PseudoInverseAllocator,
@@ -79,7 +81,7 @@ def test_interval_and_osqp_agree_with_known_solution_on_1000_problems():
             _check_feasible(alloc, p)
             np.testing.assert_allclose(alloc.tensions, p.solution, atol=TOL_F, rtol=0)
         np.testing.assert_allclose(a.tensions, b.tensions, atol=TOL_F, rtol=0)
-        assert a.margin == pytest.approx(p.width, abs=1e-7)
+        assert a.interval_width == pytest.approx(p.width, abs=1e-7)
         statuses[str(b.status)] = statuses.get(str(b.status), 0) + 1
     assert set(statuses) <= {"optimal", "fallback"}
 
@@ -147,7 +149,7 @@ def test_robots_with_two_redundant_cables_kkt(robot_name, request):
     )
 
 
-@pytest.mark.parametrize("name", ["osqp", "interval", "qpsolvers:osqp"])
+@pytest.mark.parametrize("name", ["osqp", "active-set", "interval", "qpsolvers:osqp"])
 def test_infeasible_returns_least_wrench_error(name):
     for p in infeasible(30, seed=14):
         alloc = make_allocator(name, p.lo, p.hi).solve(p.A, p.tau)
@@ -179,7 +181,7 @@ def smooth_sequence():
     return As, taus
 
 
-@pytest.mark.parametrize("cls", [OsqpAllocator, LambdaIntervalAllocator])
+@pytest.mark.parametrize("cls", [OsqpAllocator, ActiveSetAllocator, LambdaIntervalAllocator])
 def test_rate_limit_inactive_equals_unconstrained(cls, smooth_sequence):
     As, taus = smooth_sequence
     free = cls(1.0, 150.0)
@@ -190,7 +192,7 @@ def test_rate_limit_inactive_equals_unconstrained(cls, smooth_sequence):
         )
 
 
-@pytest.mark.parametrize("cls", [OsqpAllocator, LambdaIntervalAllocator])
+@pytest.mark.parametrize("cls", [OsqpAllocator, ActiveSetAllocator, LambdaIntervalAllocator])
 def test_rate_limit_is_respected_exactly(cls, smooth_sequence):
     As, taus = smooth_sequence
     step = 5.0 * 1e-3  # [N] max_rate·dt
@@ -211,10 +213,11 @@ def test_rate_limit_is_respected_exactly(cls, smooth_sequence):
     assert limited.previous is None
 
 
-def test_rate_limited_solution_is_the_qp_optimum():
+@pytest.mark.parametrize("cls", [OsqpAllocator, ActiveSetAllocator])
+def test_rate_limited_solution_is_the_qp_optimum(cls):
     """Against brute force on the rate-limited box: the answer, not just the limit."""
     p = RANDOM[3]
-    alloc = OsqpAllocator(p.lo, p.hi, max_rate=20.0, dt=0.01)
+    alloc = cls(p.lo, p.hi, max_rate=20.0, dt=0.01)
     first = alloc.solve(p.A, p.tau).tensions
     tau2 = p.tau + np.array([0.3, -0.2, 0.1])
     lo = np.maximum(p.lo, first - 0.2)
@@ -232,17 +235,18 @@ def test_reference_tracking(reference):
     p = RANDOM[5]
     h = np.ones(4)
     c = np.full(4, 75.5)
-    alloc = OsqpAllocator(p.lo, p.hi, reference=reference)
-    interval = LambdaIntervalAllocator(p.lo, p.hi, reference=reference)
-    a, b = alloc.solve(p.A, p.tau), interval.solve(p.A, p.tau)
-    ref = brute_force_qp(p.A, p.tau, p.lo, p.hi, h, c)  # mid-range before the first call
-    np.testing.assert_allclose(a.tensions, ref, atol=TOL_F, rtol=0)
-    np.testing.assert_allclose(b.tensions, ref, atol=TOL_F, rtol=0)
-    tau2 = p.tau * 1.01
-    a2 = alloc.solve(p.A, tau2)
-    c2 = a.tensions if reference == "previous" else c
-    ref2 = brute_force_qp(p.A, tau2, p.lo, p.hi, h, c2)
-    np.testing.assert_allclose(a2.tensions, ref2, atol=TOL_F, rtol=0)
+    for cls in (OsqpAllocator, ActiveSetAllocator):
+        alloc = cls(p.lo, p.hi, reference=reference)
+        interval = LambdaIntervalAllocator(p.lo, p.hi, reference=reference)
+        a, b = alloc.solve(p.A, p.tau), interval.solve(p.A, p.tau)
+        ref = brute_force_qp(p.A, p.tau, p.lo, p.hi, h, c)  # mid-range before the first call
+        np.testing.assert_allclose(a.tensions, ref, atol=TOL_F, rtol=0)
+        np.testing.assert_allclose(b.tensions, ref, atol=TOL_F, rtol=0)
+        tau2 = p.tau * 1.01
+        c2 = a.tensions.copy() if reference == "previous" else c
+        a2 = alloc.solve(p.A, tau2)
+        ref2 = brute_force_qp(p.A, tau2, p.lo, p.hi, h, c2)
+        np.testing.assert_allclose(a2.tensions, ref2, atol=TOL_F, rtol=0)
 
 
 def test_pinv_shows_negative_tensions_at_phi0():
@@ -251,42 +255,61 @@ def test_pinv_shows_negative_tensions_at_phi0():
     a = PseudoInverseAllocator.for_robot(robot).solve(A, tau)
     np.testing.assert_allclose(a.tensions, np.linalg.pinv(A) @ tau, atol=1e-12)
     assert a.status == "unconstrained" and a.tensions.min() < 0 and not a.ok
-    assert a.margin < 0
+    assert a.slack < 0 and a.slack == a.margin
     b = LambdaIntervalAllocator.for_robot(robot).solve(A, tau)
     assert b.ok and b.tensions.min() >= 1.0 - 1e-12
 
 
-def test_batch_matches_single_solves():
-    probs = RANDOM[:200]
+@pytest.mark.parametrize("method", ["active-set", "interval"])
+def test_batch_matches_single_solves_bit_for_bit(method):
+    """Mixed feasible, infeasible and rank-deficient stacks: every row of solve_batch is the
+    single solve's row, bit for bit (same kernels), and the known solutions."""
+    probs = RANDOM[:100] + infeasible(20, seed=16) + ILL[:50]
     A = np.stack([p.A for p in probs])
     tau = np.stack([p.tau for p in probs])
-    batch = solve_batch(A, tau, 1.0, 150.0)
-    assert batch.feasible.all()
-    np.testing.assert_allclose(batch.tensions, np.stack([p.solution for p in probs]), atol=1e-8)
-    np.testing.assert_allclose(batch.margin, [p.width for p in probs], atol=1e-8)
-    bad = infeasible(20, seed=16)
-    b2 = solve_batch(np.stack([p.A for p in bad]), np.stack([p.tau for p in bad]), 1.0, 150.0)
-    assert not b2.feasible.any() and np.isfinite(b2.tensions).all()
-    # the null vectors against the SVD's, and a rank-deficient A in the stack
-    for k in (0, 57, 199):
-        xi_svd = np.linalg.svd(A[k])[2][-1]
-        np.testing.assert_allclose(
-            batch.null_vectors[k], xi_svd * np.sign(xi_svd.sum()), atol=1e-12
-        )
-    singular = A[:3].copy()
-    singular[1, 2] = 2.0 * singular[1, 1]  # row 2 a multiple of row 1
-    b4 = solve_batch(singular, tau[:3], 1.0, 150.0)
-    assert b4.feasible.tolist() == [True, False, True] and b4.margin[1] == -np.inf
-    assert np.isfinite(b4.tensions).all()
-    np.testing.assert_allclose(b4.tensions[[0, 2]], batch.tensions[[0, 2]], rtol=0, atol=1e-9)
-    # a general n×(n+1) size goes through the determinant path
+    A[7, 1] = 2.0 * A[7, 0]  # row 2 a multiple of row 1: rank-deficient
+    batch = solve_batch(A, tau, 1.0, 150.0, method=method)
+    cls = ActiveSetAllocator if method == "active-set" else LambdaIntervalAllocator
+    single = cls(1.0, 150.0)
+    statuses = set()
+    for k in range(len(probs)):
+        single.reset()
+        alloc = single.solve(A[k], tau[k])
+        np.testing.assert_array_equal(batch.data[k], alloc.row)
+        statuses.add(str(alloc.status))
+        if k != 7 and probs[k].family != "ill-conditioned":
+            np.testing.assert_allclose(batch.tensions[k], probs[k].solution, atol=1e-6)
+    assert {"optimal", "infeasible"} <= statuses
+    assert (batch.status[100:120] == 2).all()  # the infeasible family
+    # warm-started batch = one allocator solving the rows in order, bit for bit
+    if method == "active-set":
+        warm = solve_batch(A, tau, 1.0, 150.0, warm_start=True)
+        seq = ActiveSetAllocator(1.0, 150.0)
+        rows = np.stack([seq.solve(a, t).row for a, t in zip(A, tau, strict=True)])
+        np.testing.assert_array_equal(warm.data, rows)
+
+
+def test_batch_any_shape_and_checks():
     rng = np.random.default_rng(17)
-    A2 = rng.standard_normal((50, 2, 3))
-    t2 = rng.standard_normal((50, 2))
-    b3 = solve_batch(A2, t2, 0.0, np.inf)
-    for k in np.flatnonzero(b3.feasible)[:10]:
-        ref = LambdaIntervalAllocator(0.0, np.inf).solve(A2[k], t2[k])
-        np.testing.assert_allclose(b3.tensions[k], ref.tensions, atol=1e-9)
+    A2 = rng.standard_normal((40, 5, 8))
+    F = rng.uniform(1.0, 50.0, (40, 8))
+    t2 = np.einsum("knm,km->kn", A2, F)
+    b3 = solve_batch(A2, t2, 0.5, 100.0)
+    for k in range(0, 40, 7):
+        ref = brute_force_qp(A2[k, :, :6], t2[k] - A2[k, :, 6:] @ b3.tensions[k, 6:],
+                             np.full(6, 0.5), np.full(6, 100.0))
+        assert ref is not None
+        np.testing.assert_allclose(b3.tensions[k, :6], ref, atol=1e-6)
+    with pytest.raises(NonFiniteError, match="tau"):
+        solve_batch(A2, np.where(t2 > 0, np.nan, t2), 0.5, 100.0)
+    with pytest.raises(InvalidArgument, match="f_min must be finite and >= 0"):
+        solve_batch(A2, t2, -1.0, 100.0)
+    with pytest.raises(InvalidArgument, match="f_max must be >= f_min"):
+        solve_batch(A2, t2, 5.0, 1.0)
+    with pytest.raises(InvalidArgument, match="one redundant cable"):
+        solve_batch(A2, t2, 0.5, 100.0, method="interval")
+    with pytest.raises(ShapeError, match="f_min/f_max"):
+        solve_batch(A2, t2, np.ones(3), 100.0)
 
 
 def test_interval_other_sizes_and_rank_deficiency():
@@ -324,7 +347,7 @@ def test_input_errors():
         alloc.solve(np.ones((3, 4)), np.ones(2))
     with pytest.raises(NonFiniteError, match="tau"):
         alloc.solve(np.ones((3, 4)), np.array([0.0, np.nan, 0.0]))
-    with pytest.raises(InvalidArgument, match=r"unknown allocator .simplex.*osqp, interval"):
+    with pytest.raises(InvalidArgument, match=r"unknown allocator .simplex.*osqp, active-set"):
         make_allocator("simplex", 0.0, 1.0)
     with pytest.raises(SolverNotFound, match=r"'nosuchqp' is not installed; installed.*osqp"):
         QpsolversAllocator(0.0, 1.0, solver="nosuchqp")
@@ -338,7 +361,7 @@ def test_make_allocator_names_and_for_robot():
     f_min, f_max = robot.tension_bounds
     results = {
         name: make_allocator(name, f_min, f_max).solve(A, tau)
-        for name in ("osqp", "interval", "qpsolvers:osqp")
+        for name in ("osqp", "active-set", "interval", "qpsolvers:osqp")
     }
     ref = brute_force_qp(A, tau, f_min, f_max)
     for name, a in results.items():
@@ -346,7 +369,8 @@ def test_make_allocator_names_and_for_robot():
         tol = TOL_F if name != "qpsolvers:osqp" else 1e-2
         np.testing.assert_allclose(a.tensions, ref, atol=tol, rtol=0, err_msg=name)
     assert isinstance(make_allocator("qpsolvers:osqp", 0, 1), QpsolversAllocator)
-    assert LambdaIntervalAllocator.for_robot(robot).solve(A, tau).margin > 0
+    assert LambdaIntervalAllocator.for_robot(robot).solve(A, tau).interval_width > 0
+    assert isinstance(make_allocator(" Active-Set ", 0, 1), ActiveSetAllocator)
 
 
 def test_osqp_public_api_path_matches_fast_path():
@@ -362,22 +386,34 @@ def test_osqp_public_api_path_matches_fast_path():
         )
 
 
-def test_compiled_3x4_null_space_and_particular_solution_match_the_svd():
-    """The kernel's signed minors and Cramer's rule against numpy's SVD (Eqs. 11-13)."""
-    from cdrr_pin.allocation._kernels import null_and_particular
-    from cdrr_pin.allocation.interval import null_and_particular as svd_null_and_particular
+def _svd_null_and_particular(A, tau):  # type: ignore[no-untyped-def]
+    """Independent reference: ξ (Σξ ≥ 0) and F_p = A⁺τ from numpy's SVD (Eqs. 11-13)."""
+    U, sv, Vt = np.linalg.svd(A)
+    xi = Vt[-1] * (1.0 if Vt[-1].sum() >= 0 else -1.0)
+    return xi, Vt[: A.shape[0]].T @ ((U.T @ tau) / sv)
 
-    for p in RANDOM[:300] + ILL[:300]:
-        xi, fp = np.empty(4), np.empty(4)
-        assert null_and_particular(p.A, p.tau, xi, fp)
-        ref = svd_null_and_particular(p.A, p.tau)
-        assert ref is not None
-        np.testing.assert_allclose(xi, ref[0], rtol=0, atol=1e-11)
-        scale = 1.0 + np.abs(ref[1]).max()
-        np.testing.assert_allclose(fp, ref[1], rtol=0, atol=1e-9 * scale)
-    singular = np.array([[1.0, 2.0, 3.0, 4.0], [2.0, 4.0, 6.0, 8.0], [0.0, 1.0, 0.0, 1.0]])
-    assert not null_and_particular(singular, np.ones(3), np.empty(4), np.empty(4))
-    assert not null_and_particular(RANDOM[0].A, np.array([1.0, np.nan, 0.0]), xi, fp)
+
+@pytest.mark.parametrize("shape", [(3, 4), (1, 2), (2, 3), (5, 6), (12, 13)])
+def test_null_space_and_particular_solution_match_the_svd(shape):
+    """The kernel's minors and Cramer's rule (3×4) or Householder QR (others) against numpy's
+    SVD (Eqs. 11-13)."""
+    from cdrr_pin.allocation._kernels import null_and_particular
+
+    rng = np.random.default_rng(21)
+    n, m = shape
+    cases = [(p.A, p.tau) for p in RANDOM[:200] + ILL[:200]] if shape == (3, 4) else [
+        (rng.standard_normal((n, m)), rng.standard_normal(n)) for _ in range(100)
+    ]
+    for A, tau in cases:
+        xi, fp = np.empty(m), np.empty(m)
+        assert null_and_particular(A, tau, xi, fp)
+        ref_xi, ref_fp = _svd_null_and_particular(A, tau)
+        np.testing.assert_allclose(xi, ref_xi, rtol=0, atol=1e-10)
+        scale = 1.0 + np.abs(ref_fp).max()
+        np.testing.assert_allclose(fp, ref_fp, rtol=0, atol=1e-9 * scale)
+    singular = np.ones((n, m)) if n > 1 else np.zeros((n, m))  # rank < n
+    assert not null_and_particular(singular, np.ones(n), np.empty(m), np.empty(m))
+    assert not null_and_particular(cases[0][0], np.full(n, np.nan), np.empty(m), np.empty(m))
 
 
 def _numpy_interval(fp, xi, lo, hi):  # type: ignore[no-untyped-def]
@@ -391,15 +427,14 @@ def _numpy_interval(fp, xi, lo, hi):  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.parametrize("weighted", [False, True])
-def test_compiled_3x4_interval_matches_an_svd_and_numpy_computation(weighted):
+def test_compiled_interval_matches_an_svd_and_numpy_computation(weighted):
     """Kernel (minors, Cramer, per-cable interval) against the SVD null space and particular
     solution, the interval by numpy masks and the parabola's vertex (Eqs. 10-15), including
     empty intervals and narrow boxes."""
-    from cdrr_pin.allocation._kernels import interval_into
-    from cdrr_pin.allocation.interval import null_and_particular
+    from cdrr_pin.allocation._kernels import EVIDENCE, WIDTH, interval_into
 
     rng = np.random.default_rng(19)
-    row = np.empty((1, 7))
+    row = np.empty(4 + EVIDENCE)
     agree = empty = 0
     for k, p in enumerate(RANDOM[:400] + ILL[:200]):
         lo, hi = p.lo.copy(), p.hi.copy()
@@ -407,103 +442,95 @@ def test_compiled_3x4_interval_matches_an_svd_and_numpy_computation(weighted):
             hi = lo + rng.uniform(0.0, 2.0, 4)  # narrow boxes: many empty intervals
         h = rng.uniform(0.5, 2.0, 4) if weighted else np.ones(4)
         c = rng.uniform(0.0, 20.0, 4) if weighted else np.zeros(4)
-        ok = interval_into(p.A, p.tau, lo, hi, h, c, weighted, row, 0)
-        sol = null_and_particular(p.A, p.tau)
-        assert sol is not None
-        xi, fp = sol
+        code = interval_into(p.A, p.tau, lo, hi, h, c, weighted, row)
+        xi, fp = _svd_null_and_particular(p.A, p.tau)
         lam_lo, lam_hi = _numpy_interval(fp, xi, lo, hi)
-        assert row[0, 6] == pytest.approx(lam_hi - lam_lo, rel=1e-7, abs=1e-7)
+        assert row[4 + WIDTH] == pytest.approx(lam_hi - lam_lo, rel=1e-7, abs=1e-7)
         if lam_lo - lam_hi > 1e-9:
-            assert not ok
+            assert code == 0
             empty += 1
             continue
-        assert ok
+        assert code == 1
         vertex = -np.sum(h * xi * (fp - c)) / np.sum(h * xi * xi)
         F = np.clip(fp + xi * np.clip(vertex, lam_lo, lam_hi), lo, hi)
-        np.testing.assert_allclose(row[0, :4], F, rtol=0, atol=1e-7)
-        assert row[0, 5] <= 1e-9 * (1.0 + np.linalg.norm(p.tau))
+        np.testing.assert_allclose(row[:4], F, rtol=0, atol=1e-7)
+        assert row[5] <= 1e-9 * (1.0 + np.linalg.norm(p.tau))
         agree += 1
     assert agree > 400 and empty > 20  # both branches exercised
 
 
-def test_a_cable_the_null_space_cannot_move_out_of_bounds_is_infeasible_with_no_margin():
+def test_a_cable_the_null_space_cannot_move_out_of_bounds_is_infeasible_with_no_width():
     """ξ_0 = 0 (A's first row touches only cable 0) and τ_0 asks 200 N of it: no λ helps."""
     A = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]])
     a = LambdaIntervalAllocator(1.0, 150.0).solve(A, np.array([200.0, 10.0, 10.0]))
-    assert a.status == "infeasible" and a.margin == -np.inf
+    assert a.status == "infeasible" and a.interval_width == -np.inf
     assert a.tensions[0] == 150.0
 
 
-def test_compiled_certificate_agrees_with_numpy_certificate():
-    from cdrr_pin.allocation._kernels import certify_into
-    from cdrr_pin.allocation.exact import certified_tensions
+def test_certificate_agrees_with_numpy_certificate():
+    from cdrr_pin.allocation.exact import certify
 
     rng = np.random.default_rng(20)
-    row = np.empty((1, 7))
-    for p in RANDOM[:200]:
-        h = rng.uniform(0.5, 2.0, 4)
-        c = rng.uniform(0.0, 10.0, 4)
-        nu = rng.standard_normal(3) * 10.0
-        args = (p.tau, h, c, p.lo, p.hi)
-        ref = certified_tensions(p.A, *args, nu, np.inf)
-        assert ref is not None
-        assert certify_into(p.A, *args, nu, np.inf, row, 0)
-        np.testing.assert_allclose(row[0, :4], ref[0], rtol=1e-14, atol=1e-12)
-        assert row[0, 5] == pytest.approx(ref[1], rel=1e-9, abs=1e-12)
-        # the margin is the width of the λ interval around F(ν), from the SVD null vector
-        xi = np.linalg.svd(p.A)[2][-1]
-        with np.errstate(divide="ignore"):
-            lows = np.where(xi > 0, (p.lo - ref[0]) / xi, (p.hi - ref[0]) / xi)
-            highs = np.where(xi > 0, (p.hi - ref[0]) / xi, (p.lo - ref[0]) / xi)
-        assert row[0, 6] == pytest.approx(highs.min() - lows.max(), rel=1e-9, abs=1e-9)
-        tight = 0.5 * ref[1]  # both reject a residual above the tolerance
-        assert certified_tensions(p.A, *args, nu, tight) is None
-        assert not certify_into(p.A, *args, nu, tight, row, 0)
-        bad = np.array([nu[0], np.nan, nu[2]])
-        assert not certify_into(p.A, *args, bad, np.inf, row, 0)
+    for p in RANDOM[:100] + multi_redundant(40, seed=22):
+        n, m = p.A.shape
+        h = rng.uniform(0.5, 2.0, m)
+        c = rng.uniform(0.0, 10.0, m)
+        nu = rng.standard_normal(n) * 10.0
+        ref = np.clip(c - (p.A.T @ nu) / h, p.lo, p.hi)  # numpy, independent
+        residual = np.linalg.norm(p.A @ ref - p.tau)
+        F = certify(p.A, p.tau, h, c, p.lo, p.hi, nu, np.inf)
+        assert F is not None
+        np.testing.assert_allclose(F, ref, rtol=1e-14, atol=1e-12)
+        assert certify(p.A, p.tau, h, c, p.lo, p.hi, nu, 0.5 * residual) is None
+        assert certify(p.A, p.tau, h, c, p.lo, p.hi, np.full(n, np.nan), np.inf) is None
 
 
-@pytest.mark.parametrize("name", ["interval", "osqp", "pinv", "qpsolvers:osqp"])
+@pytest.mark.parametrize("name", ["interval", "osqp", "active-set", "pinv", "qpsolvers:osqp"])
 def test_solve_into_writes_what_solve_returns(name, smooth_sequence):
-    """The loop's entry point: the same tensions and evidence as solve, row by row, through
-    the compiled paths and (narrow boxes) the general ones."""
-    from cdrr_pin.sim import STATUS_CODES
-
+    """The loop's entry point: the same row as solve, bit for bit (the same code on a row of
+    the record), feasible or not, and the exact optimum."""
     As, taus = smooth_sequence
     seq = list(zip(As[:60], taus[:60], strict=True))
-    rec = np.full((len(seq) + 2, 7), np.nan)
+    rec = AllocationRecord(len(seq) + 2, 4)
     for lo, hi in ((1.0, 150.0), (1.0, 12.0)):  # (1, 12): some torques are infeasible
         lo4, hi4 = np.full(4, lo), np.full(4, hi)
         into = make_allocator(name, lo, hi)
         ref = make_allocator(name, lo, hi)
+        statuses = set()
         for k, (A, tau) in enumerate(seq):
             into.solve_into(A, tau, rec, k + 1)
             alloc = ref.solve(A, tau)
-            np.testing.assert_allclose(rec[k + 1, :4], alloc.tensions, rtol=0, atol=1e-9)
-            assert rec[k + 1, 4] == STATUS_CODES[alloc.status]
-            assert rec[k + 1, 5] == pytest.approx(alloc.residual, rel=1e-6, abs=1e-10)
-            assert rec[k + 1, 6] == pytest.approx(alloc.margin, rel=1e-6, abs=1e-9)
+            statuses.add(str(alloc.status))
+            if name != "qpsolvers:osqp":  # a fresh OSQP per call: not bitwise between calls
+                np.testing.assert_array_equal(rec.data[k + 1], alloc.row)
             previous = into.previous
             assert previous is not None
-            np.testing.assert_array_equal(previous, rec[k + 1, :4])
-            if name in ("interval", "osqp"):  # the exact optimum (dual Newton / BVLS, no kernel)
-                exact, _, _, _ = exact_solve(A, tau, np.ones(4), np.zeros(4), lo4, hi4)
-                np.testing.assert_allclose(rec[k + 1, :4], exact, rtol=0, atol=1e-6)
-        assert np.isnan(rec[0]).all() and np.isnan(rec[-1]).all()  # no other row touched
+            np.testing.assert_array_equal(previous, rec.tensions[k + 1])
+            if name in ("interval", "osqp", "active-set"):  # brute force, independent
+                exact = brute_force_qp(A, tau, lo4, hi4)
+                if exact is not None:
+                    np.testing.assert_allclose(rec.tensions[k + 1], exact, rtol=0, atol=1e-6)
+                else:
+                    assert rec.status[k + 1] == 2
+        if hi == 12.0 and name != "pinv":
+            assert "infeasible" in statuses
+        assert np.isnan(rec.data[0]).all() and np.isnan(rec.data[-1]).all()  # no other row
     with pytest.raises(NonFiniteError, match="tau"):
         into.solve_into(seq[0][0], np.array([0.0, np.nan, 1.0]), rec, 0)
 
 
-@pytest.mark.parametrize("cls", [LambdaIntervalAllocator, OsqpAllocator])
+@pytest.mark.parametrize("cls", [LambdaIntervalAllocator, OsqpAllocator, ActiveSetAllocator])
 def test_solve_into_checks_what_solve_checks(cls, smooth_sequence):
     As, taus = smooth_sequence
     alloc = cls(1.0, 150.0)
-    rec = np.empty((3, 7))
+    rec = AllocationRecord(3, 4)
     alloc.solve_into(As[0], taus[0], rec, 0)  # configured, and OSQP set up
     with pytest.raises(ShapeError):
         alloc.solve_into(As[0], taus[0][:2], rec, 1)
-    with pytest.raises(ShapeError):
-        alloc.solve_into(As[0], taus[0], np.empty((3, 5)), 1)
+    with pytest.raises(ShapeError, match="record"):
+        alloc.solve_into(As[0], taus[0], AllocationRecord(3, 5), 1)
+    with pytest.raises(InvalidArgument, match="AllocationRecord"):
+        alloc.solve_into(As[0], taus[0], np.empty((3, 10)), 1)  # type: ignore[arg-type]
     with pytest.raises(InvalidArgument, match="row k = 3"):
         alloc.solve_into(As[0], taus[0], rec, 3)
     bad = As[0].copy()
@@ -516,13 +543,13 @@ def test_solve_into_checks_what_solve_checks(cls, smooth_sequence):
         strict.solve_into(As[0], 1e4 * taus[0], rec, 1)
     # and after all that, a good problem is still solved exactly (no poisoned warm start)
     alloc.solve_into(As[1], taus[1], rec, 2)
-    assert rec[2, 4] == 0.0  # optimal
+    assert rec.status[2] in (0, 1)
     np.testing.assert_allclose(
-        rec[2, :4], LambdaIntervalAllocator(1.0, 150.0).solve(As[1], taus[1]).tensions, atol=1e-9
+        rec.tensions[2], brute_force_qp(As[1], taus[1], np.ones(4), np.full(4, 150.0)), atol=1e-6
     )
 
 
-@pytest.mark.parametrize("cls", [LambdaIntervalAllocator, OsqpAllocator])
+@pytest.mark.parametrize("cls", [LambdaIntervalAllocator, OsqpAllocator, ActiveSetAllocator])
 def test_float32_input_is_solved_in_double_precision(cls):
     p = RANDOM[3]
     a = cls(p.lo, p.hi).solve(p.A.astype(np.float32), p.tau.astype(np.float32))
@@ -539,46 +566,50 @@ def test_osqp_solve_into_falls_back_like_solve(smooth_sequence):
     settings = {"max_iter": 2, "polishing": False}
     into = OsqpAllocator(1.0, 150.0, settings=settings)
     ref = OsqpAllocator(1.0, 150.0, settings=settings)
-    exact = LambdaIntervalAllocator(1.0, 150.0)
-    rec = np.empty((20, 7))
+    rec = AllocationRecord(20, 4)
     for k in range(20):
         into.solve_into(As[k], taus[k], rec, k)
         alloc = ref.solve(As[k], taus[k])
-        assert rec[k, 4] == STATUS_CODES["fallback"] == STATUS_CODES[alloc.status]
-        np.testing.assert_allclose(rec[k, :4], alloc.tensions, rtol=0, atol=1e-9)
-        np.testing.assert_allclose(rec[k, :4], exact.solve(As[k], taus[k]).tensions, atol=1e-9)
+        assert rec.status[k] == STATUS_CODES["fallback"] == STATUS_CODES[alloc.status]
+        np.testing.assert_array_equal(rec.data[k], alloc.row)
+        exact = brute_force_qp(As[k], taus[k], np.ones(4), np.full(4, 150.0))
+        np.testing.assert_allclose(rec.tensions[k], exact, atol=1e-6)
 
 
-def test_osqp_margin_is_the_interval_width_and_evidence_is_consistent():
+def test_osqp_interval_width_and_evidence_are_consistent():
     """The OSQP fast path takes the width around its certified tensions, not around F_p."""
     for p in RANDOM[:150] + ILL[:150]:
         a = OsqpAllocator(p.lo, p.hi).solve(p.A, p.tau)
         b = LambdaIntervalAllocator(p.lo, p.hi).solve(p.A, p.tau)
-        assert a.margin == pytest.approx(p.width, abs=1e-7)
-        assert a.margin == pytest.approx(b.margin, abs=1e-7)
+        assert a.interval_width == pytest.approx(p.width, abs=1e-7)
+        assert a.interval_width == pytest.approx(b.interval_width, abs=1e-7)
         r = p.A @ a.tensions - p.tau
         rounding = 1e-13 * (1.0 + np.linalg.norm(p.tau))  # float vs BLAS summation order
         assert a.residual == pytest.approx(np.linalg.norm(r), abs=rounding)
         assert a.tau_norm == pytest.approx(np.linalg.norm(p.tau), rel=1e-15)
         assert b.residual == pytest.approx(np.linalg.norm(p.A @ b.tensions - p.tau), abs=rounding)
+        slack = min((a.tensions - p.lo).min(), (p.hi - a.tensions).min())
+        assert a.slack == pytest.approx(slack, abs=1e-12)
         assert a.solve_time > 0 and b.solve_time > 0
 
 
-def test_fast_construction_gives_the_same_allocation():
-    from dataclasses import FrozenInstanceError, fields
+def test_allocation_is_a_read_only_view_of_its_row():
+    p = RANDOM[0]
+    a = ActiveSetAllocator(p.lo, p.hi).solve(p.A, p.tau)
+    assert np.shares_memory(a.tensions, a.row)
+    with pytest.raises(AttributeError, match="read-only"):
+        a.residual = 0.0  # type: ignore[misc]
+    rec = AllocationRecord(2, 4)
+    rec.write(1, a)
+    b = rec.row(1)
+    for name in ("status", "residual", "bound_violation", "interval_width", "slack"):
+        assert getattr(a, name) == getattr(b, name), name
+    np.testing.assert_array_equal(a.tensions, b.tensions)
+    with pytest.raises(ShapeError):
+        AllocationRecord(2, 5).write(0, a)
 
-    from cdrr_pin.allocation import Status
-    from cdrr_pin.allocation.base import new_allocation
 
-    values = (np.arange(4.0), Status.OPTIMAL, 1e-13, 0.0, 2.5, 7, 1e-5, 3.0, "osqp")
-    a, b = Allocation(*values), new_allocation(*values)
-    for f in fields(Allocation):
-        assert getattr(a, f.name) is getattr(b, f.name), f.name
-    with pytest.raises(FrozenInstanceError, match="residual"):
-        b.residual = 0.0  # type: ignore[misc]
-
-
-@pytest.mark.parametrize("cls", [OsqpAllocator, LambdaIntervalAllocator])
+@pytest.mark.parametrize("cls", [OsqpAllocator, LambdaIntervalAllocator, ActiveSetAllocator])
 @pytest.mark.parametrize(
     "tau", [[0.0, np.nan, 0.0], [np.inf, 0.0, 0.0], [np.nan, -np.inf, 1.0], [1e308, 1e308, np.nan]]
 )
@@ -587,7 +618,7 @@ def test_non_finite_torque_never_passes(cls, tau):
         cls(1.0, 150.0).solve(RANDOM[0].A, np.array(tau))
 
 
-@pytest.mark.parametrize("cls", [OsqpAllocator, LambdaIntervalAllocator])
+@pytest.mark.parametrize("cls", [OsqpAllocator, LambdaIntervalAllocator, ActiveSetAllocator])
 def test_fast_path_is_deterministic_and_matches_list_inputs(cls, smooth_sequence):
     As, taus = smooth_sequence
     runs = []

@@ -58,6 +58,9 @@ INACCURATE = 4.0
 M_DUAL_NEWTON = 0
 M_LEAST_ERROR_QP = 1
 M_LEAST_ERROR = 2
+M_OVERFLOW = 3
+"""The tensions that answer are beyond the float range (an infinite upper bound and a torque
+near the largest float): the caller raises."""
 
 RANK_TOL = 1e-12
 """Relative size below which A is taken as rank-deficient (3×4: ‖ξ‖ against ‖A‖_F³;
@@ -418,13 +421,15 @@ def interval_into(
     Returns:
         1: solved (row written, status optimal); 0: empty interval (only the width written,
         negative, −inf when a cable the null space does not move is out of its bounds);
-        −1: rank-deficient A or non-finite τ (width NaN). Shapes are not checked.
+        −1: rank-deficient A, non-finite τ or F_p, or a residual that rounding puts above
+        FEASIBILITY_TOL·(1 + ‖τ‖) (width NaN): the exact method must answer. Shapes are not
+        checked.
     """
     _n, m = A.shape
     xi = np.empty(m)
     fp = np.empty(m)
-    if not null_and_particular(A, tau, xi, fp):
-        row[m + WIDTH] = math.nan
+    if not null_and_particular(A, tau, xi, fp) or not math.isfinite(norm(fp)):
+        row[m + WIDTH] = math.nan  # rank-deficient, or F_p beyond the float range
         return -1
     lam_lo, lam_hi = interval(fp, xi, lo, hi)
     if lam_lo > lam_hi:
@@ -448,9 +453,13 @@ def interval_into(
         v = fp[j] + xi[j] * lam
         row[j] = lo[j] if v < lo[j] else (hi[j] if v > hi[j] else v)
     F = row[:m]
+    residual = residual_norm(A, tau, F)
+    if not residual <= FEASIBILITY_TOL * (1.0 + norm(tau)):  # rounding beyond the tolerance
+        row[m + WIDTH] = math.nan
+        return -1
     slack, _ = slack_violation(F, lo, hi)
     row[m + STATUS] = OPTIMAL
-    row[m + RESIDUAL] = residual_norm(A, tau, F)
+    row[m + RESIDUAL] = residual
     row[m + VIOLATION] = 0.0  # F is clipped to the box
     row[m + WIDTH] = lam_hi - lam_lo
     row[m + SLACK] = slack
@@ -834,8 +843,9 @@ def dual_newton(
     of fewer than n cables) and the exact maximiser of g along it (:func:`_line_search`).
     When the full step is the maximiser (no cable changes side before it), ν is set to M⁻¹b of
     the free set, computed directly (not as ν + d), so the answer depends only on the final
-    free set, not on the warm start. ``nu`` is the start (n,) and is overwritten with the final multipliers; ``F`` receives the
-    tensions (within the bounds, optimal for the torque A F they give).
+    free set, not on the warm start. ``nu`` is the start (n,) and is overwritten with the
+    final multipliers; ``F`` receives the tensions (within the bounds, optimal for the torque
+    A F they give).
 
     Returns:
         (converged, iterations): converged when ‖A F − τ‖ ≤ ``tol`` (or ≤ STALL_ACCEPT·tol when
@@ -903,6 +913,23 @@ def dual_newton(
                 ok = False
         if not ok:
             return False, it
+        if full:  # the common case: no cable changes side, the full step is the maximiser
+            _dual_state(A, tau, h, c, lo, hi, nu_full, zn, Fn, rn_vec)
+            same = True
+            for j in range(m):  # the same side of each bound at both ends: along the segment
+                if (z[j] <= lo[j]) != (zn[j] <= lo[j]) or (z[j] >= hi[j]) != (zn[j] >= hi[j]):
+                    same = False
+                    break
+            if same:
+                for i in range(n):
+                    nu[i] = nu_full[i]
+                    r[i] = rn_vec[i]
+                for j in range(m):
+                    z[j] = zn[j]
+                    F[j] = Fn[j]
+                full_last = True
+                rn = norm(r)
+                continue
         slope = 0.0
         for i in range(n):
             slope += r[i] * d[i]
@@ -1249,7 +1276,8 @@ def exact_into(
     when the tensions give τ (to FEASIBILITY_TOL·(1 + ‖τ‖)), ``infeasible`` otherwise. ``nu``
     receives the final multipliers (the next call's warm start).
 
-    Method codes: 0 dual Newton, 1 least wrench error then the QP, 2 least wrench error alone.
+    Method codes: 0 dual Newton, 1 least wrench error then the QP, 2 least wrench error alone,
+    3 the tensions overflow (row not usable).
     """
     n, m = A.shape
     ea, ef = scale_exponents(A, tau, lo, hi, c)
@@ -1273,7 +1301,13 @@ def exact_into(
     method = _exact_unscaled(As, ts, h, cs, los, his, nu, False, ok_code, row)
     for j in range(m):
         row[j] = math.ldexp(row[j], ef)
+        if not math.isfinite(row[j]):
+            method = M_OVERFLOW
     row[m + RESIDUAL] = math.ldexp(row[m + RESIDUAL], ea + ef)
+    if row[m + STATUS] != INFEASIBLE and not row[m + RESIDUAL] <= FEASIBILITY_TOL * (
+        1.0 + norm(tau)
+    ):
+        row[m + STATUS] = INFEASIBLE  # within the scaled tolerance only: not good enough
     row[m + VIOLATION] = math.ldexp(row[m + VIOLATION], ef)
     row[m + WIDTH] = math.ldexp(row[m + WIDTH], ef)
     row[m + SLACK] = math.ldexp(row[m + SLACK], ef)

@@ -22,7 +22,7 @@ import numpy as np
 
 from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.base import Allocator, FloatArray
-from cdrr_pin.allocation.exact import METHOD_NAMES
+from cdrr_pin.allocation.exact import METHOD_NAMES, method_name
 
 _NAMES = {
     code: "active-set" if code == _k.M_DUAL_NEWTON else name for code, name in METHOD_NAMES.items()
@@ -92,4 +92,4 @@ class ActiveSetAllocator(Allocator):
         warm = self._warm and self.warm_start
         code = _k.exact_into(A, tau, self._h, self._target(), lo, hi, nu, warm, _k.OPTIMAL, row)
         self._warm = True
-        return _NAMES[code]
+        return method_name(code, tau) if code == _k.M_OVERFLOW else _NAMES[code]

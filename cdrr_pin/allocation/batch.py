@@ -8,7 +8,7 @@ from numpy.typing import ArrayLike
 from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.base import Allocation, Allocator
 from cdrr_pin.allocation.record import AllocationRecord
-from cdrr_pin.errors import InvalidArgument, NonFiniteError, ShapeError
+from cdrr_pin.errors import AllocationError, InvalidArgument, NonFiniteError, ShapeError
 
 BATCH_METHODS = ("active-set", "interval")
 
@@ -102,6 +102,12 @@ def solve_batch(
         rec.data,
         methods,
     )
+    over = np.flatnonzero(methods == _k.M_OVERFLOW)
+    if over.size:
+        raise AllocationError(
+            f"the tensions of rows {over[:5].tolist()} are beyond the float range (f_max is "
+            "infinite and the torque near the largest float); give the cables a finite f_max"
+        )
     return rec
 
 

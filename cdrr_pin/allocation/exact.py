@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cdrr_pin.allocation import _kernels as _k
+from cdrr_pin.errors import AllocationError
 
 FloatArray = NDArray[np.float64]
 
@@ -37,8 +38,25 @@ METHOD_NAMES = {
     _k.M_DUAL_NEWTON: "dual-newton",
     _k.M_LEAST_ERROR_QP: "least-wrench-error+dual-newton",
     _k.M_LEAST_ERROR: "least-wrench-error",
+    _k.M_OVERFLOW: "overflow",
 }
 """Names of the exact method's outcomes (the ``method`` of an allocation)."""
+
+
+def method_name(code: int, tau: FloatArray) -> str:
+    """The name of an exact-method outcome; raises when its tensions overflow.
+
+    Raises:
+        AllocationError: The tensions that give τ are beyond the float range (an infinite
+            upper bound and a torque near the largest float).
+    """
+    if code == _k.M_OVERFLOW:
+        raise AllocationError(
+            f"the tensions for tau={np.asarray(tau).tolist()} N·m are beyond the float range "
+            "(f_max is infinite and the torque near the largest float); give the cables a "
+            "finite f_max or a torque within a physical range"
+        )
+    return METHOD_NAMES[code]
 
 
 def _f64(x: object) -> FloatArray:
@@ -163,4 +181,5 @@ def exact_solve(
         A, _f64(tau), _f64(h), _f64(c), _f64(lo), _f64(hi), nu, warm, _k.OPTIMAL, row
     )
     feasible = row[m + _k.STATUS] != _k.INFEASIBLE
-    return row[:m].copy(), bool(feasible), METHOD_NAMES[int(code)], int(row[m + _k.ITERATIONS])
+    name = method_name(int(code), tau)
+    return row[:m].copy(), bool(feasible), name, int(row[m + _k.ITERATIONS])

@@ -25,7 +25,7 @@ import numpy as np
 
 from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.base import Allocator, FloatArray
-from cdrr_pin.allocation.exact import METHOD_NAMES
+from cdrr_pin.allocation.exact import method_name
 from cdrr_pin.errors import UnsupportedRedundancy
 
 
@@ -75,4 +75,4 @@ class LambdaIntervalAllocator(Allocator):
         else:
             self._nu[:] = 0.0
         code = _k.exact_into(A, tau, self._h, c, lo, hi, self._nu, False, _k.FALLBACK, row)
-        return METHOD_NAMES[code]
+        return method_name(code, tau)

@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike
 
 from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.base import CERTIFY_TOL, Allocator, FloatArray
-from cdrr_pin.allocation.exact import METHOD_NAMES
+from cdrr_pin.allocation.exact import method_name
 from cdrr_pin.errors import InvalidArgument
 
 OSQP_RANGE = 1e20
@@ -261,4 +261,4 @@ class OsqpAllocator(Allocator):
         # warm start the next call from the exact answer, not from OSQP's failed one
         if self._fast and self._solver is not None:
             self._raw.warm_start(row[:m].copy(), np.zeros(n + m))
-        return METHOD_NAMES[code]
+        return method_name(code, tau)

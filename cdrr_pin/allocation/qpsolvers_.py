@@ -27,7 +27,7 @@ from cdrr_pin.allocation.base import (
     make_allocation,
     view_allocation,
 )
-from cdrr_pin.allocation.exact import METHOD_NAMES, certify
+from cdrr_pin.allocation.exact import certify, method_name
 from cdrr_pin.allocation.osqp_ import OSQP_RANGE
 from cdrr_pin.errors import SolverNotFound
 
@@ -119,5 +119,5 @@ class QpsolversAllocator(Allocator):
         nu = np.zeros(n)
         code = _k.exact_into(A, tau, self._h, c, lo, hi, nu, False, _k.FALLBACK, row)
         return view_allocation(
-            row, m, METHOD_NAMES[code], time.perf_counter() - t0, math.hypot(*tau.tolist())
+            row, m, method_name(code, tau), time.perf_counter() - t0, math.hypot(*tau.tolist())
         )

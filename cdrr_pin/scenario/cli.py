@@ -57,12 +57,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``run`` and ``reproduce`` to the ``cdrr-pin`` parser."""
+    from cdrr_pin.allocation import ALLOCATOR_NAMES
+
     p = sub.add_parser("reproduce", help="reproduce the paper's study: Tables III/IV and figures")
     p.add_argument("--out", default="results", help="output directory (default: results/)")
     p.add_argument(
         "--allocator",
         default=None,
-        help="tension allocator: osqp (default) or interval (the paper's method)",
+        help="tension allocator: " + ", ".join(ALLOCATOR_NAMES) + " (default: osqp)",
     )
     p.add_argument(
         "--duration",

@@ -500,11 +500,12 @@ def parse_scenario(
 
 
 def _check_allocator(r: _Reader, name: str, key: str) -> None:
-    if name in ("osqp", "interval", "pinv") or name.startswith("qpsolvers:"):
+    from cdrr_pin.allocation import ALLOCATOR_NAMES, is_allocator_name
+
+    if is_allocator_name(name):
         return
-    raise r.fail(
-        key, f"expected one of 'osqp', 'interval', 'pinv', 'qpsolvers:<backend>', got {name!r}"
-    )
+    names = ", ".join(repr(n) for n in ALLOCATOR_NAMES)
+    raise r.fail(key, f"expected one of {names}, got {name!r}")
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
