@@ -33,7 +33,6 @@ from cdrr_pin.allocation import (
     make_allocator,
     solve_batch,
 )
-from cdrr_pin.allocation.exact import exact_solve
 from cdrr_pin.cables import Cable, CableSet
 from cdrr_pin.errors import (
     InfeasibleTorque,
@@ -296,8 +295,12 @@ def test_batch_any_shape_and_checks():
     t2 = np.einsum("knm,km->kn", A2, F)
     b3 = solve_batch(A2, t2, 0.5, 100.0)
     for k in range(0, 40, 7):
-        ref = brute_force_qp(A2[k, :, :6], t2[k] - A2[k, :, 6:] @ b3.tensions[k, 6:],
-                             np.full(6, 0.5), np.full(6, 100.0))
+        ref = brute_force_qp(
+            A2[k, :, :6],
+            t2[k] - A2[k, :, 6:] @ b3.tensions[k, 6:],
+            np.full(6, 0.5),
+            np.full(6, 100.0),
+        )
         assert ref is not None
         np.testing.assert_allclose(b3.tensions[k, :6], ref, atol=1e-6)
     with pytest.raises(NonFiniteError, match="tau"):
@@ -401,9 +404,11 @@ def test_null_space_and_particular_solution_match_the_svd(shape):
 
     rng = np.random.default_rng(21)
     n, m = shape
-    cases = [(p.A, p.tau) for p in RANDOM[:200] + ILL[:200]] if shape == (3, 4) else [
-        (rng.standard_normal((n, m)), rng.standard_normal(n)) for _ in range(100)
-    ]
+    cases = (
+        [(p.A, p.tau) for p in RANDOM[:200] + ILL[:200]]
+        if shape == (3, 4)
+        else [(rng.standard_normal((n, m)), rng.standard_normal(n)) for _ in range(100)]
+    )
     for A, tau in cases:
         xi, fp = np.empty(m), np.empty(m)
         assert null_and_particular(A, tau, xi, fp)

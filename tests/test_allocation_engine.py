@@ -164,10 +164,18 @@ def test_huge_torques_are_infeasible_with_the_least_wrench_error(cls, magnitude)
         np.testing.assert_array_equal(a.tensions, vertex)
 
 
-def test_unbounded_cables_and_a_torque_beyond_the_float_range_give_a_named_error():
+def test_unbounded_cables_and_a_torque_beyond_the_float_range_never_lie():
+    """τ_0 = 1e300 through a lever arm of 1e-300 m needs 1e600 N: a named error, or an honest
+    infeasible answer (finite tensions, the residual it leaves, not ok)."""
     A = np.array([[1e-300, 0.0], [0.0, 1.0]])
-    with pytest.raises(AllocationError, match="float range"):
-        ActiveSetAllocator(0.0, np.inf).solve(A, np.array([1e300, 1.0]))
+    for cls in (ActiveSetAllocator, OsqpAllocator):
+        try:
+            a = cls(0.0, np.inf).solve(A, np.array([1e300, 1.0]))
+        except AllocationError as exc:
+            assert "float range" in str(exc)
+        else:
+            assert a.status == "infeasible" and not a.ok and np.isfinite(a.tensions).all()
+            assert a.residual == pytest.approx(1e300, rel=1e-12)
     with pytest.raises(AllocationError, match="overflow the float range"):
         PseudoInverseAllocator(0.0, np.inf).solve(A, np.array([1e300, 1.0]))
 

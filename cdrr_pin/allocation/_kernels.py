@@ -110,6 +110,19 @@ def residual_norm(A: np.ndarray, tau: np.ndarray, F: np.ndarray) -> float:
 
 
 @kernel
+def _residual_row(A: np.ndarray, tau: np.ndarray, row: np.ndarray) -> float:
+    """‖A F − τ‖₂ with F the first m entries of a record row [N·m]."""
+    n, m = A.shape
+    acc = 0.0
+    for i in range(n):
+        s = A[i, 0] * row[0]
+        for j in range(1, m):
+            s += A[i, j] * row[j]
+        acc = math.hypot(acc, s - tau[i])
+    return acc
+
+
+@kernel
 def slack_violation(F: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[float, float]:
     """(smallest distance of F from its bounds [N], largest bound violation ≥ 0 [N])."""
     worst = -math.inf
@@ -1077,10 +1090,13 @@ def least_wrench_error(
             for a in range(p):
                 ja = free[a]
                 v = F[ja] + alpha * (zf[a] - F[ja])
-                if v <= lo[ja] or (zf[a] < lo[ja] and v - lo[ja] <= 1e-14 * (1.0 + abs(lo[ja]))):
+                # a cable that meets its bound to rounding (relative to the bounds' size) is
+                # fixed there
+                span = abs(lo[ja]) + (abs(hi[ja]) if math.isfinite(hi[ja]) else 0.0)
+                if v <= lo[ja] or (zf[a] < lo[ja] and v - lo[ja] <= 1e-14 * span):
                     F[ja] = lo[ja]
                     state[ja] = -1
-                elif v >= hi[ja] or (zf[a] > hi[ja] and hi[ja] - v <= 1e-14 * (1.0 + abs(hi[ja]))):
+                elif v >= hi[ja] or (zf[a] > hi[ja] and hi[ja] - v <= 1e-14 * span):
                     F[ja] = hi[ja]
                     state[ja] = 1
                 else:
@@ -1150,12 +1166,15 @@ def _exact_unscaled(
     warm: bool,
     ok_code: float,
     row: np.ndarray,
+    unit: float,
 ) -> int:
+    """:func:`exact_into` on a problem in range; ``unit`` is 1 N·m in its units (the absolute
+    part of the tolerances, 2^−(ea+ef) for a rescaled problem)."""
     n, m = A.shape
     F = np.empty(m)
     tau_n = norm(tau)
-    tol = NEWTON_TOL * (1.0 + tau_n)
-    feas_tol = FEASIBILITY_TOL * (1.0 + tau_n)
+    tol = NEWTON_TOL * (unit + tau_n)
+    feas_tol = FEASIBILITY_TOL * (unit + tau_n)
     iterations = 0
     method = M_DUAL_NEWTON
     converged = False
@@ -1181,10 +1200,10 @@ def _exact_unscaled(
         feasible = err <= feas_tol
         # the minimum-norm tensions among the minimisers: the QP for the torque they reach
         cold_start(A, reached, h, c, nu)
-        tol2 = NEWTON_TOL * (1.0 + norm(reached))
+        tol2 = NEWTON_TOL * (unit + norm(reached))
         ok2, it2 = dual_newton(A, reached, h, c, lo, hi, nu, tol2, 100, F)
         iterations += it2
-        if ok2 and residual_norm(A, tau, F) <= err + NEWTON_TOL * (1.0 + tau_n):
+        if ok2 and residual_norm(A, tau, F) <= err + NEWTON_TOL * (unit + tau_n):
             method = M_LEAST_ERROR_QP
         else:
             method = M_LEAST_ERROR
@@ -1244,12 +1263,17 @@ def scale_exponents(
     for i in range(n):
         tmax = max(tmax, abs(tau[i]))
     fmax = 0.0
+    fmin = math.inf  # the smallest non-zero bound or reference: it must not underflow
     for j in range(m):
-        fmax = max(fmax, abs(lo[j]), abs(c[j]))
-        if math.isfinite(hi[j]):
-            fmax = max(fmax, abs(hi[j]))
+        for v in (abs(lo[j]), abs(c[j]), abs(hi[j])):
+            if math.isfinite(v):
+                fmax = max(fmax, v)
+                if v > 0.0:
+                    fmin = min(fmin, v)
     et = _exponent(tmax) - ea if tmax > 0.0 else -100000
     ef = max(et, _exponent(fmax))
+    if math.isfinite(fmin):
+        ef = min(ef, _exponent(fmin) + 1000)
     if ef <= BIG_EXP:
         ef = 0
     return ea, ef
@@ -1282,7 +1306,7 @@ def exact_into(
     n, m = A.shape
     ea, ef = scale_exponents(A, tau, lo, hi, c)
     if ea == 0 and ef == 0:
-        return _exact_unscaled(A, tau, h, c, lo, hi, nu, warm, ok_code, row)
+        return _exact_unscaled(A, tau, h, c, lo, hi, nu, warm, ok_code, row, 1.0)
     As = np.empty((n, m))
     ts = np.empty(n)
     los = np.empty(m)
@@ -1298,16 +1322,22 @@ def exact_into(
         cs[j] = math.ldexp(c[j], -ef)
     for i in range(n):
         nu[i] = 0.0
-    method = _exact_unscaled(As, ts, h, cs, los, his, nu, False, ok_code, row)
+    unit = math.ldexp(1.0, -ea - ef)
+    method = _exact_unscaled(As, ts, h, cs, los, his, nu, False, ok_code, row, unit)
     for j in range(m):
-        row[j] = math.ldexp(row[j], ef)
+        v = math.ldexp(row[j], ef)
+        row[j] = lo[j] if v < lo[j] else (hi[j] if v > hi[j] else v)  # the box, exactly
         if not math.isfinite(row[j]):
             method = M_OVERFLOW
-    row[m + RESIDUAL] = math.ldexp(row[m + RESIDUAL], ea + ef)
-    if row[m + STATUS] != INFEASIBLE and not row[m + RESIDUAL] <= FEASIBILITY_TOL * (
-        1.0 + norm(tau)
-    ):
-        row[m + STATUS] = INFEASIBLE  # within the scaled tolerance only: not good enough
+    # the evidence of the answer itself, in the caller's units (the scaled tolerance
+    # 1e-9·(1 + ‖τ'‖) is another one): residual, and feasibility decided on it
+    residual = _residual_row(A, tau, row)
+    row[m + RESIDUAL] = residual
+    if residual <= FEASIBILITY_TOL * (1.0 + norm(tau)):
+        if row[m + STATUS] == INFEASIBLE:
+            row[m + STATUS] = FALLBACK if method == M_LEAST_ERROR else ok_code
+    else:
+        row[m + STATUS] = INFEASIBLE
     row[m + VIOLATION] = math.ldexp(row[m + VIOLATION], ef)
     row[m + WIDTH] = math.ldexp(row[m + WIDTH], ef)
     row[m + SLACK] = math.ldexp(row[m + SLACK], ef)

@@ -36,6 +36,10 @@ _F64 = np.dtype(np.float64)
 FEASIBILITY_TOL = 1e-9
 """Tolerance of :attr:`Allocation.ok`: bounds to 1e-9 N, A F = τ to 1e-9·(1 + ‖τ‖) [N·m]."""
 
+MAX_STRUCTURE = 1e6
+"""[N·m/N = m] Largest accepted |A_ij|: the entries of a structure matrix are lever arms; beyond
+this, rounding in A F exceeds any tolerance that could certify A F = τ."""
+
 CERTIFY_TOL = 1e-12
 """Backward-error tolerance of a certified answer: exact for a torque within 1e-12·(1 + ‖τ‖)."""
 
@@ -516,6 +520,14 @@ def checked_problem(A: ArrayLike, tau: ArrayLike) -> tuple[FloatArray, FloatArra
     # overflows): one C call on the floats instead of numpy reductions on a tiny array
     if not math.isfinite(math.hypot(*tau.tolist())) and not np.isfinite(tau).all():
         raise NonFiniteError("tau", int(np.flatnonzero(~np.isfinite(tau))[0]))
+    big = max(abs(float(A.max())), abs(float(A.min())))
+    if big > MAX_STRUCTURE:
+        bad = np.argwhere(np.abs(A) > MAX_STRUCTURE)[0]
+        raise InvalidArgument(
+            f"structure matrix entry A{tuple(int(i) for i in bad)} = {A[tuple(bad)]:.3g} is "
+            f"beyond {MAX_STRUCTURE:g} N·m/N: its entries are lever arms in metres; check the "
+            "cable geometry or the units"
+        )
     return A, tau
 
 

@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cdrr_pin.allocation import _kernels as _k
-from cdrr_pin.allocation.base import Allocation, Allocator
+from cdrr_pin.allocation.base import MAX_STRUCTURE, Allocation, Allocator
 from cdrr_pin.allocation.record import AllocationRecord
 from cdrr_pin.errors import AllocationError, InvalidArgument, NonFiniteError, ShapeError
 
@@ -70,6 +70,12 @@ def solve_batch(
     for name, arr in (("A", A), ("tau", tau)):
         if not np.isfinite(arr).all():
             raise NonFiniteError(name, tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0]))
+    if np.abs(A).max() > MAX_STRUCTURE:
+        bad = tuple(int(i) for i in np.argwhere(np.abs(A) > MAX_STRUCTURE)[0])
+        raise InvalidArgument(
+            f"structure matrix entry A{bad} = {A[bad]:.3g} is beyond {MAX_STRUCTURE:g} N·m/N: "
+            "its entries are lever arms in metres; check the cable geometry or the units"
+        )
     # the allocators' own checks of bounds, weights and reference (one per row of bounds)
     checker = _Checker(f_min, f_max, weights=weights)
     checker._configure_batch(m)
