@@ -38,7 +38,7 @@ import pinocchio as pin
 
 import cdrr_pin
 from cdrr_pin import paper
-from cdrr_pin.allocation import make_allocator
+from cdrr_pin.allocation import AllocationRecord, make_allocator
 from cdrr_pin.control import make_controller
 from cdrr_pin.planning import paper_hand_path, plan
 from cdrr_pin.sim import DEFAULT_DT, MassScaleSchedule, SimResult, Simulation, cosine_disturbance
@@ -50,9 +50,9 @@ CONTROLLERS = (
     "pd_gravity",
     "computed_torque",
 )
-ALLOCATORS = ("osqp", "interval")
+ALLOCATORS = ("osqp", "interval", "active-set")
 HEADER = (
-    f"{'controller':34s} {'allocator':9s} {'us/step':>8s} {'spread':>13s} {'RTF':>6s} | "
+    f"{'controller':34s} {'allocator':10s} {'us/step':>8s} {'spread':>13s} {'RTF':>6s} | "
     f"{'dynamics':>8s} {'geometry':>8s} {'alloc':>8s} {'control':>8s} {'bookkeep':>8s}"
 )
 
@@ -83,7 +83,7 @@ def breakdown(sim: Simulation, res: SimResult, samples: int, repeats: int) -> di
     aba, structure_into = pin.aba, geo.structure_into
     torque, solve_into = sim.controller.torque, sim.allocator.solve_into
     out = np.empty((robot.nv, robot.ncables))
-    rec = np.empty((k, robot.ncables + 3))
+    rec = AllocationRecord(k, robot.ncables)
 
     def dynamics() -> None:
         for q, v, tau in zip(qs, vs, applied, strict=True):
@@ -164,7 +164,7 @@ def main(argv: list[str] | None = None) -> None:
         book = med - sum(parts.values())
         spread = f"{min(per_step):.1f}-{max(per_step):.1f}"
         print(
-            f"{controller:34s} {allocator:9s} {med:8.1f} {spread:>13s} "
+            f"{controller:34s} {allocator:10s} {med:8.1f} {spread:>13s} "
             f"{args.duration / statistics.median(walls[k]):6.2f} | {parts['dynamics']:8.1f} "
             f"{parts['geometry']:8.1f} {parts['alloc']:8.1f} {parts['control']:8.1f} "
             f"{book:8.1f}",
