@@ -246,27 +246,31 @@ def loop_calls(size: int) -> None:
     ]
     f_min, f_max = robot.tension_bounds
     print(
-        f"\nsmooth sequence on the paper's arm ({size} steps at 1 ms; mean µs per call, "
-        "median of 5 passes)"
+        f"\nsmooth sequence on the paper's arm ({size} steps at 1 ms, 5 passes; µs per call: "
+        "median of the wall times, median and p99 of the thread's CPU times)"
     )
+    wall, thread = time.perf_counter, time.thread_time
     for cls in (ActiveSetAllocator, LambdaIntervalAllocator, OsqpAllocator):
         alloc = cls(f_min, f_max)
         rec = AllocationRecord(size, 4)
-        into, solve = [], []
-        for _ in range(5):
+        into = np.empty((2, 5 * size))
+        solve = np.empty((2, 5 * size))
+        for p in range(5):
             alloc.reset()
-            t0 = time.perf_counter()
             for k in range(size):
+                c0, t0 = thread(), wall()
                 alloc.solve_into(As[k], taus[k], rec, k)
-            into.append((time.perf_counter() - t0) / size)
+                into[:, p * size + k] = wall() - t0, thread() - c0
             alloc.reset()
-            t0 = time.perf_counter()
             for k in range(size):
+                c0, t0 = thread(), wall()
                 alloc.solve(As[k], taus[k])
-            solve.append((time.perf_counter() - t0) / size)
+                solve[:, p * size + k] = wall() - t0, thread() - c0
         print(
-            f"  {cls.__name__:26s} solve_into {np.median(into) * 1e6:6.2f}   "
-            f"solve {np.median(solve) * 1e6:6.2f}"
+            f"  {cls.__name__:26s} solve_into {np.median(into[0]) * 1e6:6.2f} "
+            f"(cpu {np.median(into[1]) * 1e6:6.2f}, p99 {pct(into[1], 99):6.1f})   "
+            f"solve {np.median(solve[0]) * 1e6:6.2f} "
+            f"(cpu {np.median(solve[1]) * 1e6:6.2f}, p99 {pct(solve[1], 99):6.1f})"
         )
 
 

@@ -639,3 +639,34 @@ def test_fast_path_is_deterministic_and_matches_list_inputs(cls, smooth_sequence
         )
     assert np.array_equal(runs[0], runs[2])  # bit for bit, run to run
     assert np.array_equal(runs[0], runs[1])  # lists go through the same path
+
+
+@pytest.mark.parametrize("name", ["active-set", "osqp"])
+def test_the_loop_writes_the_allocation_record(name, tmp_path):
+    """A short run of the paper's scenario: the SimResult's evidence fields are the record's,
+    each in its place (replayed with a fresh allocator on the run's own A and τ), and they
+    survive save/load."""
+    from cdrr_pin.control import make_controller
+    from cdrr_pin.planning import paper_hand_path, plan
+    from cdrr_pin.sim import DEFAULT_DT, SimResult, Simulation
+
+    robot = cdrr_pin.load_robot()
+    traj = plan(robot, paper_hand_path(robot), paper.PHI0, 0.05, DEFAULT_DT)
+    f_min, f_max = robot.tension_bounds
+    sim = Simulation(
+        make_controller("pd_gravity", robot), make_allocator(name, f_min, f_max), traj, robot
+    )
+    res = sim.run()
+    replay = make_allocator(name, f_min, f_max)
+    for k in range(0, len(res.t), 50):
+        a = replay.solve(robot.structure_matrix(res.q[k]), res.tau_cmd[k])
+        np.testing.assert_allclose(res.tensions[k], a.tensions, rtol=0, atol=1e-9)
+        assert res.status[k] == cdrr_pin.allocation.base.STATUS_CODES[a.status]
+        assert res.interval_width[k] == pytest.approx(a.interval_width, abs=1e-8)
+        assert res.slack[k] == pytest.approx(a.slack, abs=1e-8)
+        assert res.bound_violation[k] == a.bound_violation == 0.0
+        assert res.residual[k] == pytest.approx(a.residual, abs=1e-12)
+    assert np.array_equal(res.margin, res.slack)
+    back = SimResult.load(res.save(tmp_path / "run.npz"))
+    for field in ("status", "residual", "bound_violation", "interval_width", "slack"):
+        np.testing.assert_array_equal(getattr(back, field), getattr(res, field))

@@ -24,4 +24,4 @@ def test_bench_sim_runs_and_prints_the_table() -> None:
     rows = [line.split() for line in lines[header + 2 :] if line.split()[:1] != ["times"]]
     combos = {(r[0], r[1]) for r in rows}
     assert ("lyapunov", "osqp") in combos and ("pd_gravity", "interval") in combos
-    assert len(combos) == 10
+    assert len(combos) == 15  # 5 controllers x (osqp, interval, active-set)

@@ -88,6 +88,19 @@ BIG_EXP = 200
 
 
 @kernel
+def inputs_ok(A: np.ndarray, tau: np.ndarray, max_a: float) -> bool:
+    """True when every entry of A and τ is finite and every |A_ij| ≤ ``max_a``."""
+    n, m = A.shape
+    for i in range(n):
+        if not math.isfinite(tau[i]):
+            return False
+        for j in range(m):
+            if not abs(A[i, j]) <= max_a:
+                return False
+    return True
+
+
+@kernel
 def norm(x: np.ndarray) -> float:
     """‖x‖₂ by a chain of hypot (no overflow of the squares) [units of x]."""
     acc = 0.0

@@ -448,6 +448,29 @@ class Allocator:
             ShapeError: The record is not for A's number of cables.
             (and what :meth:`solve` raises)
         """
+        m = self._m
+        if (  # the loop's case, checked inline (the same checks as below, in one expression)
+            self._row_solver
+            and type(record) is AllocationRecord
+            and type(A) is np.ndarray
+            and type(tau) is np.ndarray
+            and type(k) is int
+            and A.dtype is _F64
+            and tau.dtype is _F64
+            and A.ndim == 2
+            and A.shape[1] == m == record.m
+            and tau.shape == (A.shape[0],)
+            and 0 <= k < record.data.shape[0]
+            and A.flags.c_contiguous
+            and tau.flags.c_contiguous
+            and _k.inputs_ok(A, tau, MAX_STRUCTURE)
+        ):
+            row = record.data[k]
+            self._solve_row(A, tau, row)
+            self._previous = row[:m]
+            if self.strict:
+                self._raise_if_strict(row, tau)
+            return
         if type(record) is not AllocationRecord:
             raise InvalidArgument(
                 f"solve_into writes into an AllocationRecord, got {type(record).__name__}"
@@ -500,6 +523,7 @@ def checked_problem(A: ArrayLike, tau: ArrayLike) -> tuple[FloatArray, FloatArra
     Raises:
         ShapeError: Not arrays of numbers, or shapes that do not match (n, m ≥ 1).
         NonFiniteError: NaN or inf in A or τ (the index of the first one).
+        InvalidArgument: An entry of A beyond :data:`MAX_STRUCTURE`.
     """
     try:  # float64 C arrays pass as they are; anything else is converted (float32 too)
         if not (type(A) is np.ndarray and A.dtype is _F64 and A.flags.c_contiguous):
@@ -510,25 +534,19 @@ def checked_problem(A: ArrayLike, tau: ArrayLike) -> tuple[FloatArray, FloatArra
         raise ShapeError("A, tau", "(n, m) and (n,) arrays of numbers", str(exc)) from None
     if A.ndim != 2 or tau.shape != (A.shape[0],) or A.size == 0:
         raise ShapeError("A, tau", "(n, m) and (n,) with n, m >= 1", f"{A.shape} and {tau.shape}")
-    # A finite iff the sum of its entries' squares is (one BLAS call; overflow of huge
-    # finite entries falls through to the exact check)
-    flat = A.ravel()
-    if not math.isfinite(flat.dot(flat)) and not np.isfinite(A).all():
+    if _k.inputs_ok(A, tau, MAX_STRUCTURE):  # one compiled pass: the common case
+        return A, tau
+    if not np.isfinite(A).all():
         bad = np.argwhere(~np.isfinite(A))[0]
         raise NonFiniteError("A", tuple(int(i) for i in bad))
-    # hypot is inf or nan when an entry is (and finite for finite entries unless ‖τ‖
-    # overflows): one C call on the floats instead of numpy reductions on a tiny array
-    if not math.isfinite(math.hypot(*tau.tolist())) and not np.isfinite(tau).all():
+    if not np.isfinite(tau).all():
         raise NonFiniteError("tau", int(np.flatnonzero(~np.isfinite(tau))[0]))
-    big = max(abs(float(A.max())), abs(float(A.min())))
-    if big > MAX_STRUCTURE:
-        bad = np.argwhere(np.abs(A) > MAX_STRUCTURE)[0]
-        raise InvalidArgument(
-            f"structure matrix entry A{tuple(int(i) for i in bad)} = {A[tuple(bad)]:.3g} is "
-            f"beyond {MAX_STRUCTURE:g} N·m/N: its entries are lever arms in metres; check the "
-            "cable geometry or the units"
-        )
-    return A, tau
+    bad = np.argwhere(np.abs(A) > MAX_STRUCTURE)[0]
+    raise InvalidArgument(
+        f"structure matrix entry A{tuple(int(i) for i in bad)} = {A[tuple(bad)]:.3g} is "
+        f"beyond {MAX_STRUCTURE:g} N·m/N: its entries are lever arms in metres; check the "
+        "cable geometry or the units"
+    )
 
 
 def make_allocation(

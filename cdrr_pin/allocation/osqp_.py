@@ -28,6 +28,7 @@ active-set Newton method otherwise (warm-started with OSQP's multipliers), and t
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -41,6 +42,7 @@ from cdrr_pin.errors import InvalidArgument
 OSQP_RANGE = 1e20
 """Entries of A or τ beyond this magnitude skip OSQP (its own infinity is 1e30, and it raises
 on data near it) and go to the exact method directly [N·m/N, N·m]."""
+_RANGE_SQ = OSQP_RANGE**2
 
 DEFAULT_SETTINGS: dict[str, Any] = {
     "eps_abs": 1e-6,
@@ -210,9 +212,10 @@ class OsqpAllocator(Allocator):
         return status_ok, iters, sol, y, lo, hi, c
 
     def _in_range(self, A: FloatArray, tau: FloatArray) -> bool:
-        """Whether OSQP can take the data (entries within :data:`OSQP_RANGE`)."""
-        big = max(float(np.abs(A).max()), float(np.abs(tau).max()))
-        return big <= OSQP_RANGE
+        """Whether OSQP can take the data (entries within :data:`OSQP_RANGE`; checked on the
+        norms, which bound every entry: two cheap calls instead of numpy reductions)."""
+        flat = A.ravel()
+        return bool(flat.dot(flat) <= _RANGE_SQ) and math.hypot(*tau.tolist()) <= OSQP_RANGE
 
     def _solve_row(self, A: FloatArray, tau: FloatArray, row: FloatArray) -> str:
         """OSQP, its certificate, and the exact fallback, into a record row."""
@@ -233,7 +236,7 @@ class OsqpAllocator(Allocator):
             lo, hi = self._box()
             c = self._target()
         if status_ok:
-            tol_cert = CERTIFY_TOL * (1.0 + _k.norm(tau))
+            tol_cert = CERTIFY_TOL * (1.0 + math.hypot(*tau.tolist()))
             if _k.certify_into(A, tau, self._h, c, lo, hi, y, tol_cert, row):
                 row[m + _k.ITERATIONS] = iters
                 return "osqp"

@@ -118,6 +118,8 @@ class AllocationRecord:
 
     def check_row(self, k: int) -> None:
         """Raise :class:`InvalidArgument` unless k is a row of this record."""
+        if type(k) is int and 0 <= k < self.data.shape[0]:
+            return
         if isinstance(k, bool) or not isinstance(k, int | np.integer) or not 0 <= k < len(self):
             raise InvalidArgument(f"row k = {k!r} is outside the record's {len(self)} rows")
 
