@@ -176,8 +176,11 @@ def test_unbounded_cables_and_a_torque_beyond_the_float_range_never_lie():
         else:
             assert a.status == "infeasible" and not a.ok and np.isfinite(a.tensions).all()
             assert a.residual == pytest.approx(1e300, rel=1e-12)
+    # the pseudo-inverse drops the 1e-300 singular value (lstsq's rcond): finite, not ok
+    p = PseudoInverseAllocator(0.0, np.inf).solve(A, np.array([1e300, 1.0]))
+    assert np.isfinite(p.tensions).all() and not p.ok and p.residual == pytest.approx(1e300)
     with pytest.raises(AllocationError, match="overflow the float range"):
-        PseudoInverseAllocator(0.0, np.inf).solve(A, np.array([1e300, 1.0]))
+        PseudoInverseAllocator(0.0, np.inf).solve(np.eye(2) * 1e-10, np.array([1e300, 1.0]))
 
 
 def test_scaled_solve_equals_unscaled_times_the_power_of_two():
