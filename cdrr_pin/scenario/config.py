@@ -581,15 +581,12 @@ def parse_scenario(
 
 
 def _check_allocator(r: _Reader, name: str, key: str) -> None:
-    """``name`` must be one of :data:`cdrr_pin.allocation.ALLOCATOR_NAMES`; a name written
-    there as ``"family:<option>"`` accepts ``"family:"`` followed by any non-empty option."""
-    for valid in ALLOCATOR_NAMES:
-        family, sep, _ = valid.partition(":<")
-        if name == valid and not sep:
-            return
-        if sep and name.startswith(family + ":") and name[len(family) + 1 :]:
-            return
-    raise r.fail(key, f"expected one of {', '.join(map(repr, ALLOCATOR_NAMES))}, got {name!r}")
+    from cdrr_pin.allocation import is_allocator_name
+
+    if is_allocator_name(name):
+        return
+    names = ", ".join(repr(n) for n in ALLOCATOR_NAMES)
+    raise r.fail(key, f"expected one of {names}, got {name!r}")
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:

@@ -34,10 +34,13 @@ _ARRAYS = (
     "tensions",
     "disturbance",
     "status",
-    "margin",
     "residual",
+    "bound_violation",
+    "interval_width",
+    "slack",
     "plant_index",
 )
+_EVIDENCE = ("bound_violation", "interval_width", "slack")  # NaN when read from older files
 
 
 #: Floats per simulated step in a result and the loop's working records, per joint, per cable
@@ -110,7 +113,10 @@ class SimResult:
 
     At each sample: the state (q, v), the reference (q_des, v_des, a_des), the hand position and
     its desired position (hand path X_des(t)), the commanded torque τ_cmd, the allocator's
-    tensions F with their status and margin, the disturbance Ω and the torque the plant
+    tensions F with their evidence (the fields of
+    :class:`~cdrr_pin.allocation.AllocationRecord`: status, residual [N·m], bound violation
+    [N], interval width [N] for one redundant cable, slack [N]), the disturbance Ω and the
+    torque the plant
     received τ = A(q_k)(F + Ω) (held over [t_k, t_k+1)). Units: s, rad, rad/s, rad/s², m,
     N·m, N.
     """
@@ -128,12 +134,19 @@ class SimResult:
     tensions: FloatArray
     disturbance: FloatArray
     status: NDArray[np.int8]
-    margin: FloatArray
     residual: FloatArray
+    bound_violation: FloatArray
+    interval_width: FloatArray
+    slack: FloatArray
     plant_index: NDArray[np.int8]
     lower_limits: FloatArray
     upper_limits: FloatArray
     meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def margin(self) -> FloatArray:
+        """The same as :attr:`slack`: smallest distance of the tensions from a bound [N]."""
+        return self.slack
 
     # --- metrics ------------------------------------------------------------------------------
     @property
@@ -210,7 +223,8 @@ class SimResult:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> SimResult:
-        """Read a result written by :meth:`save`.
+        """Read a result written by :meth:`save` (files written before the record's evidence
+        fields existed get NaN for them).
 
         Raises:
             ResultFileError: The file is missing, unreadable, not an .npz archive, or lacks an
@@ -223,14 +237,16 @@ class SimResult:
             raise ResultFileError(p, "result file not found (check the path)")
         try:
             with np.load(p, allow_pickle=False) as data:
-                missing = [
-                    k for k in (*_ARRAYS, "lower_limits", "upper_limits", "meta") if k not in data
-                ]
+                required = (*_ARRAYS, "lower_limits", "upper_limits", "meta")
+                missing = [k for k in required if k not in data and k not in _EVIDENCE]
                 if missing:
                     raise ResultFileError(
                         p, f"not a cdrr-pin result: no array {missing[0]!r} in the archive"
                     )
-                kwargs: dict[str, Any] = {name: data[name] for name in _ARRAYS}
+                steps = len(data["t"])
+                kwargs: dict[str, Any] = {
+                    name: data[name] if name in data else np.full(steps, np.nan) for name in _ARRAYS
+                }
                 kwargs["lower_limits"] = data["lower_limits"]
                 kwargs["upper_limits"] = data["upper_limits"]
                 kwargs["meta"] = json.loads(str(data["meta"]))
