@@ -656,7 +656,7 @@ def test_the_loop_writes_the_allocation_record(name, tmp_path):
     from cdrr_pin.sim import DEFAULT_DT, SimResult, Simulation
 
     robot = cdrr_pin.load_robot()
-    traj = plan(robot, paper_hand_path(robot), paper.PHI0, 0.05, DEFAULT_DT)
+    traj = plan(robot, paper_hand_path(robot, paper.PHI0), paper.PHI0, 0.05, DEFAULT_DT)
     f_min, f_max = robot.tension_bounds
     sim = Simulation(
         make_controller("pd_gravity", robot), make_allocator(name, f_min, f_max), traj, robot

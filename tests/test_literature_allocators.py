@@ -38,6 +38,7 @@ from cdrr_pin.allocation import (
     installed_backends,
     make_allocator,
 )
+from cdrr_pin.allocation.base import MAX_STRUCTURE
 from cdrr_pin.allocation.polygon import feasible_polygon, null_space_frame
 from cdrr_pin.errors import InfeasibleTorque, InvalidArgument, UnsupportedRedundancy
 
@@ -391,9 +392,14 @@ def test_qpsolvers_backends_as_baselines(backend, paper_robot):
 @pytest.mark.parametrize("scale", [1e-200, 1e200, 0.0])
 def test_extreme_structure_matrices_give_finite_answers(scale):
     """Huge, tiny or zero entries: no exception from deep inside numpy, no NaN; a zero A with
-    a non-zero τ cannot be allocated."""
+    a non-zero τ cannot be allocated; entries beyond the engine's limit on lever arms are a
+    named error that names the entry."""
     A = scale * np.random.default_rng(10).normal(size=(3, 5))
     for a in _all(1.0, 150.0, 2):
+        if scale > MAX_STRUCTURE:
+            with pytest.raises(InvalidArgument, match=r"entry A\(0, 0\) .* is beyond"):
+                a.solve(A, np.ones(3))
+            continue
         alloc = a.solve(A, np.ones(3))
         assert np.isfinite(alloc.tensions).all(), a.name
         assert (alloc.tensions >= 1.0).all() and (alloc.tensions <= 150.0).all()
