@@ -4,7 +4,7 @@ Allocators: the library's exact ones (``OsqpAllocator``, the paper's ``LambdaInt
 where m = n + 1), the pseudo-inverse (bounds ignored), the literature's methods (Pott's closed
 form and improved closed form, the puncture method, Gouttefarde's feasible polygon with its
 centroid and its minimum-norm point, Dykstra's projections) and the qpsolvers backends daqp,
-quadprog, proxsuite (``proxqp``) and clarabel, rebuilt every call.
+quadprog, proxsuite (``proxqp``, capped at 1000 iterations) and clarabel, rebuilt every call.
 
 Families (the same samples for every allocator; each sample is solved by every allocator in
 turn, so that all of them see the same machine load):
@@ -104,14 +104,23 @@ def allocators() -> list[tuple[str, Factory]]:
         ("dykstra", lambda lo, hi: DykstraAllocator(lo, hi)),
     ]
     have = set(installed_backends())
-    for backend, label in (
-        ("daqp", "qpsolvers:daqp"),
-        ("quadprog", "qpsolvers:quadprog"),
-        ("proxqp", "qpsolvers:proxsuite"),
-        ("clarabel", "qpsolvers:clarabel"),
+    # ProxQP's default iteration cap lets one infeasible problem of the human arm run for 16 s
+    # (measured): capped at 1000 iterations here, which changes nothing on feasible problems
+    for backend, label, opts in (
+        ("daqp", "qpsolvers:daqp", {}),
+        ("quadprog", "qpsolvers:quadprog", {}),
+        ("proxqp", "qpsolvers:proxsuite (max_iter 1000)", {"max_iter": 1000}),
+        ("clarabel", "qpsolvers:clarabel", {}),
     ):
         if backend in have:
-            rows.append((label, lambda lo, hi, b=backend: QpsolversAllocator(lo, hi, solver=b)))
+            rows.append(
+                (
+                    label,
+                    lambda lo, hi, b=backend, o=opts: QpsolversAllocator(
+                        lo, hi, solver=b, solver_options=o
+                    ),
+                )
+            )
     return rows
 
 
