@@ -31,7 +31,7 @@ Per allocator and family it prints and writes (Markdown and PNG):
   successful), and ∫ΣF² dt along the paper's motion [N²s];
 - time against the number of cables (human arm, m = 7..10), as ratios to ``OsqpAllocator``.
 
-Run:  python benchmarks/compare_allocators.py                 (full: 1000 samples per family)
+Run:  python benchmarks/compare_allocators.py                 (full: 2000 samples per family)
       python benchmarks/compare_allocators.py --quick         (smoke run)
       python benchmarks/compare_allocators.py --out DIR       (where the report goes)
 """
@@ -533,11 +533,11 @@ def figures(
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smoke run (a few samples)")
-    ap.add_argument("--samples", type=int, default=None, help="samples per family (1000)")
+    ap.add_argument("--samples", type=int, default=None, help="samples per family (2000)")
     ap.add_argument("--out", type=Path, default=Path("compare_allocators"), help="output folder")
     ap.add_argument("--no-figures", action="store_true", help="tables only")
     args = ap.parse_args(argv)
-    samples = args.samples if args.samples is not None else (12 if args.quick else 1000)
+    samples = args.samples if args.samples is not None else (12 if args.quick else 2000)
     if samples < 2:
         ap.error(f"--samples must be at least 2, got {samples}")
     warnings.filterwarnings("ignore")  # qpsolvers' sparse-conversion and backend-status chatter
