@@ -485,10 +485,18 @@ def figures(
 
     fig, ax = plt.subplots(figsize=(8, 5), constrained_layout=True)
     ref = med[REFERENCE]
-    for nm, d in med.items():
+    colours = plt.get_cmap("tab20").colors
+    for i, (nm, d) in enumerate(med.items()):
         ms = sorted(d)
         if ms:
-            ax.plot(ms, [d[m] / ref[m] for m in ms], "o-", label=nm)
+            ax.plot(
+                ms,
+                [d[m] / ref[m] for m in ms],
+                "os^vD<>"[i % 7] + "-",
+                color=colours[i % len(colours)],
+                label=nm,
+            )
+    ax.set_xticks(sorted({m for d in med.values() for m in d}))
     ax.set_yscale("log")
     ax.set_xlabel("number of cables m (5 joints)")
     ax.set_ylabel(f"median time / {REFERENCE} median (same run)")
