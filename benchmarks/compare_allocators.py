@@ -396,6 +396,35 @@ def family_table(fam: Family, res: dict[str, dict[str, float] | None]) -> str:
     return "\n".join(lines)
 
 
+def summary_table(fams: list[Family], table: dict[str, dict[str, dict[str, float] | None]]) -> str:
+    """One row per allocator: success over the families it applies to, the paper's motion."""
+    names = list(next(iter(table.values())).keys())
+    lines = [
+        "### summary",
+        "",
+        "| allocator | success where feasible, lowest / highest over families | paper motion: "
+        f"median time / {REFERENCE} | paper motion: gap to min-norm [N] | ∫ΣF² dt [N²s] |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    paper_fam = fams[0].name
+    for nm in names:
+        rates = [
+            100 * r["success"]
+            for f in fams
+            if (r := table[f.name][nm]) is not None and math.isfinite(r["success"])
+        ]
+        span = f"{min(rates):.1f}% / {max(rates):.1f}% ({len(rates)})" if rates else "—"
+        r, ref = table[paper_fam][nm], table[paper_fam][REFERENCE]
+        if r is None or ref is None:
+            lines.append(f"| {nm} | {span} | not applicable (3×4) | — | — |")
+            continue
+        lines.append(
+            f"| {nm} | {span} | {r['median_us'] / ref['median_us']:.2f} | "
+            f"{fmt(r['gap_max'], '.2g')} | {fmt(r['int_F2'], '.0f')} |"
+        )
+    return "\n".join(lines)
+
+
 def cables_table(med: dict[str, dict[int, float]]) -> str:
     ms = sorted({m for d in med.values() for m in d})
     ref = med[REFERENCE]
@@ -581,7 +610,7 @@ def main(argv: list[str] | None = None) -> int:
     ]
     for fam in fams:
         parts += ["", family_table(fam, table[fam.name])]
-    parts += ["", cables_table(med)]
+    parts += ["", cables_table(med), "", summary_table(fams, table)]
     report = "\n".join(parts) + "\n"
     print(report)
     out: Path = args.out
