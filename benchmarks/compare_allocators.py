@@ -258,15 +258,43 @@ def build_families(samples: int) -> list[Family]:
     return fams
 
 
-def solve_exact(fam: Family) -> None:
-    """The exact minimum-norm optimum (dual Newton, BVLS when infeasible) of every sample."""
+def solve_exact(fam: Family) -> int:
+    """The exact minimum-norm optimum F* of every sample, and whether one exists.
+
+    Two exact methods: the library's (dual Newton, BVLS when that does not converge) and a
+    dense active-set QP (quadprog, through qpsolvers, when installed). F* is the admissible
+    answer (within the bounds, A F = τ to 1e-9·(1 + ‖τ‖)) of smaller norm: on a few samples of
+    the 5-to-10-cable families the dual Newton stops at its iteration cap and its BVLS answer
+    is admissible but not the minimum-norm one.
+
+    Returns:
+        How many samples took quadprog's answer over the library's.
+    """
+    import qpsolvers
+
     m = fam.As[0].shape[1]
     h, c = np.ones(m), np.zeros(m)
     F = np.empty((len(fam.As), m))
     ok = np.zeros(len(fam.As), dtype=bool)
+    dense = "quadprog" in installed_backends()
+    replaced = 0
+
+    def admissible(x: np.ndarray | None, A: np.ndarray, tau: np.ndarray) -> bool:
+        if x is None or not np.isfinite(x).all():
+            return False
+        inside = (x >= fam.lo - 1e-9).all() and (x <= fam.hi + 1e-9).all()
+        return bool(inside and np.linalg.norm(A @ x - tau) <= 1e-9 * (1 + np.linalg.norm(tau)))
+
     for k, (A, tau) in enumerate(zip(fam.As, fam.taus, strict=True)):
         F[k], ok[k], _, _ = exact_solve(A, tau, h, c, fam.lo, fam.hi)
+        if not dense:
+            continue
+        x = qpsolvers.solve_qp(np.eye(m), c, A=A, b=tau, lb=fam.lo, ub=fam.hi, solver="quadprog")
+        if admissible(x, A, tau) and (not ok[k] or float(x @ x) < float(F[k] @ F[k]) - 1e-9):
+            F[k], ok[k] = np.clip(x, fam.lo, fam.hi), True
+            replaced += 1
     fam.exact, fam.feasible = F, ok
+    return replaced
 
 
 # --- running -----------------------------------------------------------------------------------
@@ -586,9 +614,10 @@ def main(argv: list[str] | None = None) -> int:
     fams = build_families(samples)
     table: dict[str, dict[str, dict[str, float] | None]] = {}
     paper_runs: dict[str, Run | None] = {}
+    corrected: dict[str, int] = {}
     for i, fam in enumerate(fams, 1):
         progress(f"[{i}/{len(fams)}] {fam.name} ({fam.shape}): exact reference")
-        solve_exact(fam)
+        corrected[fam.name] = solve_exact(fam)
         runs = run_family(fam, rows, f"[{i}/{len(fams)}] {fam.name}")
         table[fam.name] = {nm: (None if r is None else metrics(fam, r)) for nm, r in runs.items()}
         if i == 1:
@@ -606,7 +635,10 @@ def main(argv: list[str] | None = None) -> int:
         "(`Allocation.ok`), counted on the samples where the exact solver finds a feasible "
         "answer. Gap: max |F − F*| to the exact minimum-norm optimum F*, over successes. Max "
         "step: largest max_i |F_i(k) − F_i(k−1)| between consecutive successful samples. The "
-        "99.9th percentile of fewer than 1000 samples is close to their maximum.",
+        "99.9th percentile of fewer than 1000 samples is close to their maximum. The exact "
+        "reference F* is the smaller-norm admissible answer of the library's exact solver "
+        "(dual Newton, BVLS fallback) and quadprog; samples where the library's was not the "
+        "minimum-norm one: " + ", ".join(f"{k} {v}" for k, v in corrected.items()) + ".",
     ]
     for fam in fams:
         parts += ["", family_table(fam, table[fam.name])]
@@ -621,6 +653,7 @@ def main(argv: list[str] | None = None) -> int:
         "load_before": load_before,
         "load_after": load_after,
         "families": table,
+        "reference_corrected_by_quadprog": corrected,
         "time_vs_cables_s": {k: {str(m): v for m, v in d.items()} for k, d in med.items()},
     }
     written.append(write_json(out / "compare_allocators.json", summary).name)
