@@ -347,11 +347,12 @@ def run_family(fam: Family, rows: list[tuple[str, Factory]], label: str) -> dict
 
 
 def time_vs_cables(samples: int, rows: list[tuple[str, Factory]]) -> dict[str, dict[int, float]]:
-    """Median time [s] per allocator for the human arm with its first m cables, m = 7..10."""
+    """Median time [s] per allocator for the human arm with its first m cables, m = 7..10,
+    along the first ``samples`` steps of the human-7/10 families' walk."""
     h = human_arm("human_right_arm_10cables.toml")
     lo, hi = h.tension_bounds
     q0 = np.zeros(5)
-    qs = random_walk(q0, q0 - 0.15, q0 + 0.15, samples, 0.01, seed=4)
+    qs = random_walk(q0, q0 - 0.15, q0 + 0.15, samples, 0.01, seed=2)  # human-7/10 walk
     full = [h.structure_matrix(q) for q in qs]
     taus = [h.gravity(q) for q in qs]
     med: dict[str, dict[int, float]] = {name: {} for name, _ in rows}
