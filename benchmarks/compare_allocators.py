@@ -290,7 +290,8 @@ def solve_exact(fam: Family) -> int:
         if not dense:
             continue
         x = qpsolvers.solve_qp(np.eye(m), c, A=A, b=tau, lb=fam.lo, ub=fam.hi, solver="quadprog")
-        if admissible(x, A, tau) and (not ok[k] or float(x @ x) < float(F[k] @ F[k]) - 1e-9):
+        worse = float(F[k] @ F[k]) - float(x @ x) if x is not None else 0.0  # [N²]
+        if admissible(x, A, tau) and (not ok[k] or worse > 1e-6 * (1.0 + float(F[k] @ F[k]))):
             F[k], ok[k] = np.clip(x, fam.lo, fam.hi), True
             replaced += 1
     fam.exact, fam.feasible = F, ok
@@ -639,7 +640,9 @@ def main(argv: list[str] | None = None) -> int:
         "99.9th percentile of fewer than 1000 samples is close to their maximum. The exact "
         "reference F* is the smaller-norm admissible answer of the library's exact solver "
         "(dual Newton, BVLS fallback) and quadprog; samples where the library's was not the "
-        "minimum-norm one: " + ", ".join(f"{k} {v}" for k, v in corrected.items()) + ".",
+        "minimum-norm one (‖F‖² larger by more than 1e-6 relative): "
+        + ", ".join(f"{k} {v}" for k, v in corrected.items())
+        + ".",
     ]
     for fam in fams:
         parts += ["", family_table(fam, table[fam.name])]
