@@ -4,7 +4,7 @@ Allocators: the library's exact ones (``OsqpAllocator``, the paper's ``LambdaInt
 where m = n + 1), the pseudo-inverse (bounds ignored), the literature's methods (Pott's closed
 form and improved closed form, the puncture method, Gouttefarde's feasible polygon with its
 centroid and its minimum-norm point, Dykstra's projections) and the qpsolvers backends daqp,
-quadprog, proxsuite (``proxqp``) and clarabel, rebuilt every call.
+quadprog, proxsuite (``proxqp``, capped at 1000 iterations) and clarabel, rebuilt every call.
 
 Families (the same samples for every allocator; each sample is solved by every allocator in
 turn, so that all of them see the same machine load):
@@ -104,14 +104,23 @@ def allocators() -> list[tuple[str, Factory]]:
         ("dykstra", lambda lo, hi: DykstraAllocator(lo, hi)),
     ]
     have = set(installed_backends())
-    for backend, label in (
-        ("daqp", "qpsolvers:daqp"),
-        ("quadprog", "qpsolvers:quadprog"),
-        ("proxqp", "qpsolvers:proxsuite"),
-        ("clarabel", "qpsolvers:clarabel"),
+    # ProxQP's default iteration cap lets one infeasible problem of the human arm run for 16 s
+    # (measured): capped at 1000 iterations here, which changes nothing on feasible problems
+    for backend, label, opts in (
+        ("daqp", "qpsolvers:daqp", {}),
+        ("quadprog", "qpsolvers:quadprog", {}),
+        ("proxqp", "qpsolvers:proxsuite (max_iter 1000)", {"max_iter": 1000}),
+        ("clarabel", "qpsolvers:clarabel", {}),
     ):
         if backend in have:
-            rows.append((label, lambda lo, hi, b=backend: QpsolversAllocator(lo, hi, solver=b)))
+            rows.append(
+                (
+                    label,
+                    lambda lo, hi, b=backend, o=opts: QpsolversAllocator(
+                        lo, hi, solver=b, solver_options=o
+                    ),
+                )
+            )
     return rows
 
 
@@ -255,15 +264,44 @@ def build_families(samples: int) -> list[Family]:
     return fams
 
 
-def solve_exact(fam: Family) -> None:
-    """The exact minimum-norm optimum (dual Newton, BVLS when infeasible) of every sample."""
+def solve_exact(fam: Family) -> int:
+    """The exact minimum-norm optimum F* of every sample, and whether one exists.
+
+    Two exact methods: the library's (dual Newton, BVLS when that does not converge) and a
+    dense active-set QP (quadprog, through qpsolvers, when installed). F* is the admissible
+    answer (within the bounds, A F = τ to 1e-9·(1 + ‖τ‖)) of smaller norm: on a few samples of
+    the 5-to-10-cable families the dual Newton stops at its iteration cap and its BVLS answer
+    is admissible but not the minimum-norm one.
+
+    Returns:
+        How many samples took quadprog's answer over the library's.
+    """
+    import qpsolvers
+
     m = fam.As[0].shape[1]
     h, c = np.ones(m), np.zeros(m)
     F = np.empty((len(fam.As), m))
     ok = np.zeros(len(fam.As), dtype=bool)
+    dense = "quadprog" in installed_backends()
+    replaced = 0
+
+    def admissible(x: np.ndarray | None, A: np.ndarray, tau: np.ndarray) -> bool:
+        if x is None or not np.isfinite(x).all():
+            return False
+        inside = (x >= fam.lo - 1e-9).all() and (x <= fam.hi + 1e-9).all()
+        return bool(inside and np.linalg.norm(A @ x - tau) <= 1e-9 * (1 + np.linalg.norm(tau)))
+
     for k, (A, tau) in enumerate(zip(fam.As, fam.taus, strict=True)):
         F[k], ok[k], _, _ = exact_solve(A, tau, h, c, fam.lo, fam.hi)
+        if not dense:
+            continue
+        x = qpsolvers.solve_qp(np.eye(m), c, A=A, b=tau, lb=fam.lo, ub=fam.hi, solver="quadprog")
+        worse = float(F[k] @ F[k]) - float(x @ x) if x is not None else 0.0  # [N²]
+        if admissible(x, A, tau) and (not ok[k] or worse > 1e-6 * (1.0 + float(F[k] @ F[k]))):
+            F[k], ok[k] = np.clip(x, fam.lo, fam.hi), True
+            replaced += 1
     fam.exact, fam.feasible = F, ok
+    return replaced
 
 
 # --- running -----------------------------------------------------------------------------------
@@ -316,11 +354,12 @@ def run_family(fam: Family, rows: list[tuple[str, Factory]], label: str) -> dict
 
 
 def time_vs_cables(samples: int, rows: list[tuple[str, Factory]]) -> dict[str, dict[int, float]]:
-    """Median time [s] per allocator for the human arm with its first m cables, m = 7..10."""
+    """Median time [s] per allocator for the human arm with its first m cables, m = 7..10,
+    along the first ``samples`` steps of the human-7/10 families' walk."""
     h = human_arm("human_right_arm_10cables.toml")
     lo, hi = h.tension_bounds
     q0 = np.zeros(5)
-    qs = random_walk(q0, q0 - 0.15, q0 + 0.15, samples, 0.01, seed=4)
+    qs = random_walk(q0, q0 - 0.15, q0 + 0.15, samples, 0.01, seed=2)  # human-7/10 walk
     full = [h.structure_matrix(q) for q in qs]
     taus = [h.gravity(q) for q in qs]
     med: dict[str, dict[int, float]] = {name: {} for name, _ in rows}
@@ -390,6 +429,35 @@ def family_table(fam: Family, res: dict[str, dict[str, float] | None]) -> str:
         if fam.t is not None:
             row += f" {fmt(r['int_F2'], '.1f')} |"
         lines.append(row)
+    return "\n".join(lines)
+
+
+def summary_table(fams: list[Family], table: dict[str, dict[str, dict[str, float] | None]]) -> str:
+    """One row per allocator: success over the families it applies to, the paper's motion."""
+    names = list(next(iter(table.values())).keys())
+    lines = [
+        "### summary",
+        "",
+        "| allocator | success where feasible, lowest / highest over families | paper motion: "
+        f"median time / {REFERENCE} | paper motion: gap to min-norm [N] | ∫ΣF² dt [N²s] |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    paper_fam = fams[0].name
+    for nm in names:
+        rates = [
+            100 * r["success"]
+            for f in fams
+            if (r := table[f.name][nm]) is not None and math.isfinite(r["success"])
+        ]
+        span = f"{min(rates):.1f}% / {max(rates):.1f}% ({len(rates)})" if rates else "—"
+        r, ref = table[paper_fam][nm], table[paper_fam][REFERENCE]
+        if r is None or ref is None:
+            lines.append(f"| {nm} | {span} | not applicable (3×4) | — | — |")
+            continue
+        lines.append(
+            f"| {nm} | {span} | {r['median_us'] / ref['median_us']:.2f} | "
+            f"{fmt(r['gap_max'], '.2g')} | {fmt(r['int_F2'], '.0f')} |"
+        )
     return "\n".join(lines)
 
 
@@ -482,10 +550,18 @@ def figures(
 
     fig, ax = plt.subplots(figsize=(8, 5), constrained_layout=True)
     ref = med[REFERENCE]
-    for nm, d in med.items():
+    colours = plt.get_cmap("tab20").colors
+    for i, (nm, d) in enumerate(med.items()):
         ms = sorted(d)
         if ms:
-            ax.plot(ms, [d[m] / ref[m] for m in ms], "o-", label=nm)
+            ax.plot(
+                ms,
+                [d[m] / ref[m] for m in ms],
+                "os^vD<>"[i % 7] + "-",
+                color=colours[i % len(colours)],
+                label=nm,
+            )
+    ax.set_xticks(sorted({m for d in med.values() for m in d}))
     ax.set_yscale("log")
     ax.set_xlabel("number of cables m (5 joints)")
     ax.set_ylabel(f"median time / {REFERENCE} median (same run)")
@@ -546,9 +622,10 @@ def main(argv: list[str] | None = None) -> int:
     fams = build_families(samples)
     table: dict[str, dict[str, dict[str, float] | None]] = {}
     paper_runs: dict[str, Run | None] = {}
+    corrected: dict[str, int] = {}
     for i, fam in enumerate(fams, 1):
         progress(f"[{i}/{len(fams)}] {fam.name} ({fam.shape}): exact reference")
-        solve_exact(fam)
+        corrected[fam.name] = solve_exact(fam)
         runs = run_family(fam, rows, f"[{i}/{len(fams)}] {fam.name}")
         table[fam.name] = {nm: (None if r is None else metrics(fam, r)) for nm, r in runs.items()}
         if i == 1:
@@ -566,11 +643,16 @@ def main(argv: list[str] | None = None) -> int:
         "(`Allocation.ok`), counted on the samples where the exact solver finds a feasible "
         "answer. Gap: max |F − F*| to the exact minimum-norm optimum F*, over successes. Max "
         "step: largest max_i |F_i(k) − F_i(k−1)| between consecutive successful samples. The "
-        "99.9th percentile of fewer than 1000 samples is close to their maximum.",
+        "99.9th percentile of fewer than 1000 samples is close to their maximum. The exact "
+        "reference F* is the smaller-norm admissible answer of the library's exact solver "
+        "(dual Newton, BVLS fallback) and quadprog; samples where the library's was not the "
+        "minimum-norm one (‖F‖² larger by more than 1e-6 relative): "
+        + ", ".join(f"{k} {v}" for k, v in corrected.items())
+        + ".",
     ]
     for fam in fams:
         parts += ["", family_table(fam, table[fam.name])]
-    parts += ["", cables_table(med)]
+    parts += ["", cables_table(med), "", summary_table(fams, table)]
     report = "\n".join(parts) + "\n"
     print(report)
     out: Path = args.out
@@ -581,6 +663,7 @@ def main(argv: list[str] | None = None) -> int:
         "load_before": load_before,
         "load_after": load_after,
         "families": table,
+        "reference_corrected_by_quadprog": corrected,
         "time_vs_cables_s": {k: {str(m): v for m, v in d.items()} for k, d in med.items()},
     }
     written.append(write_json(out / "compare_allocators.json", summary).name)
