@@ -14,7 +14,7 @@ extensions = [
 ]
 source_suffix = {".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "figures/*.md"]
+exclude_patterns = ["_build", "figures/**"]
 myst_enable_extensions = ["dollarmath", "amsmath"]
 myst_heading_anchors = 3
 
@@ -23,6 +23,11 @@ autodoc_typehints = "description"
 autodoc_default_options = {"members": True, "show-inheritance": True}
 napoleon_google_docstring = True
 napoleon_numpy_docstring = False
+# "Attributes:" sections as :ivar: fields, so a documented property is not described twice
+napoleon_use_ivar = True
+# a field name shared by two classes (Allocation.iterations, AllocationRecord.iterations) is an
+# ambiguous target for the ivar fields; either is a correct link
+suppress_warnings = ["ref.python"]
 
 html_theme = "alabaster"
 html_title = "cdrr-pin"
