@@ -1,7 +1,7 @@
 """Every tension allocator on the same problem families: time, success, gap, continuity, ∫ΣF².
 
-Allocators: the library's exact ones (``OsqpAllocator``, the paper's ``LambdaIntervalAllocator``
-where m = n + 1), the pseudo-inverse (bounds ignored), the literature's methods (Pott's closed
+Allocators: the library's exact ones (``OsqpAllocator``, ``ActiveSetAllocator``, the paper's
+``LambdaIntervalAllocator`` where m = n + 1), the pseudo-inverse (bounds ignored), the literature's methods (Pott's closed
 form and improved closed form, the puncture method, Gouttefarde's feasible polygon with its
 centroid and its minimum-norm point, Dykstra's projections) and the qpsolvers backends daqp,
 quadprog, proxsuite (``proxqp``, capped at 1000 iterations) and clarabel, rebuilt every call.
@@ -57,6 +57,7 @@ import cdrr_pin  # noqa: E402
 from cdrr_pin import paper  # noqa: E402
 from cdrr_pin._io import atomic_write_text, write_json  # noqa: E402
 from cdrr_pin.allocation import (  # noqa: E402
+    ActiveSetAllocator,
     Allocator,
     ClosedFormAllocator,
     DykstraAllocator,
@@ -91,6 +92,7 @@ def allocators() -> list[tuple[str, Factory]]:
     """(label, factory(lo, hi)) for every allocator compared; qpsolvers backends if installed."""
     rows: list[tuple[str, Factory]] = [
         (REFERENCE, lambda lo, hi: OsqpAllocator(lo, hi)),
+        ("active-set", lambda lo, hi: ActiveSetAllocator(lo, hi)),
         ("interval (paper)", lambda lo, hi: LambdaIntervalAllocator(lo, hi)),
         ("pinv (no bounds)", lambda lo, hi: PseudoInverseAllocator(lo, hi)),
         ("closed-form", lambda lo, hi: ClosedFormAllocator(lo, hi)),
