@@ -123,19 +123,6 @@ def residual_norm(A: np.ndarray, tau: np.ndarray, F: np.ndarray) -> float:
 
 
 @kernel
-def _residual_row(A: np.ndarray, tau: np.ndarray, row: np.ndarray) -> float:
-    """‖A F − τ‖₂ with F the first m entries of a record row [N·m]."""
-    n, m = A.shape
-    acc = 0.0
-    for i in range(n):
-        s = A[i, 0] * row[0]
-        for j in range(1, m):
-            s += A[i, j] * row[j]
-        acc = math.hypot(acc, s - tau[i])
-    return acc
-
-
-@kernel
 def slack_violation(F: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[float, float]:
     """(smallest distance of F from its bounds [N], largest bound violation ≥ 0 [N])."""
     worst = -math.inf
@@ -1344,7 +1331,7 @@ def exact_into(
             method = M_OVERFLOW
     # the evidence of the answer itself, in the caller's units (the scaled tolerance
     # 1e-9·(1 + ‖τ'‖) is another one): residual, and feasibility decided on it
-    residual = _residual_row(A, tau, row)
+    residual = residual_norm(A, tau, row)  # F = the row's first m entries (A has m columns)
     row[m + RESIDUAL] = residual
     if residual <= FEASIBILITY_TOL * (1.0 + norm(tau)):
         if row[m + STATUS] == INFEASIBLE:
