@@ -1,10 +1,11 @@
 """Every tension allocator on the same problem families: time, success, gap, continuity, ∫ΣF².
 
 Allocators: the library's exact ones (``OsqpAllocator``, ``ActiveSetAllocator``, the paper's
-``LambdaIntervalAllocator`` where m = n + 1), the pseudo-inverse (bounds ignored), the literature's methods (Pott's closed
-form and improved closed form, the puncture method, Gouttefarde's feasible polygon with its
-centroid and its minimum-norm point, Dykstra's projections) and the qpsolvers backends daqp,
-quadprog, proxsuite (``proxqp``, capped at 1000 iterations) and clarabel, rebuilt every call.
+``LambdaIntervalAllocator`` where m = n + 1), the pseudo-inverse (bounds ignored), the
+literature's methods (Pott's closed form and improved closed form, the puncture method,
+Gouttefarde's feasible polygon with its centroid and its minimum-norm point, Dykstra's
+projections) and the qpsolvers backends daqp, quadprog, proxsuite (``proxqp``, capped at 1000
+iterations) and clarabel, rebuilt every call.
 
 Families (the same samples for every allocator; each sample is solved by every allocator in
 turn, so that all of them see the same machine load):
