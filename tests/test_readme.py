@@ -68,3 +68,15 @@ def test_no_citation_of_notes_outside_the_repository():
     if needle in README.read_text(encoding="utf-8"):
         offenders.append("README.md")
     assert not offenders, offenders
+
+
+def test_readme_human_arm_table_is_the_study_pages_output():
+    """The front page's human-arm table is the one the study page records, not a second copy
+    that can drift."""
+    text = README.read_text(encoding="utf-8")
+    section = text.split("**A second arm.**", 1)[1].split("**A run in the browser.**", 1)[0]
+    table = re.search(r"```text\n(.*?)```", section, re.S)
+    page = (ROOT / "docs" / "human_arm.md").read_text(encoding="utf-8")
+    block = re.search(r"```\n(case .*?)```", page, re.S)
+    assert table and block, "both pages hold the run's table"
+    assert table.group(1) == block.group(1)
