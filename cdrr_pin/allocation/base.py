@@ -23,13 +23,12 @@ import time
 from typing import Any, TypeVar
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.record import AllocationRecord
 from cdrr_pin.errors import InfeasibleTorque, InvalidArgument, NonFiniteError, ShapeError
-
-FloatArray = NDArray[np.float64]
 
 _F64 = np.dtype(np.float64)
 

@@ -27,12 +27,10 @@ allocators' ``solve``, ``solve_into`` and :func:`~cdrr_pin.allocation.solve_batc
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.errors import AllocationError
-
-FloatArray = NDArray[np.float64]
 
 METHOD_NAMES = {
     _k.M_DUAL_NEWTON: "dual-newton",

@@ -14,13 +14,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.errors import InvalidArgument, ShapeError
 
 if TYPE_CHECKING:
     from cdrr_pin.allocation.base import Allocation
 
-FloatArray = NDArray[np.float64]
 
 FIELDS = ("status", "residual", "bound_violation", "interval_width", "slack", "iterations")
 """The evidence fields of a row, after the m tensions."""

@@ -27,16 +27,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.optimize import differential_evolution
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.cables.cable_set import Cable, CableSet
 from cdrr_pin.errors import AnchorBoxError, EmptyGrid, InvalidArgument
 from cdrr_pin.model.robot import CableRobot
 from cdrr_pin.workspace.capacity import capacity_margins, tension_bounds
 from cdrr_pin.workspace.required import RequiredSet
-
-FloatArray = NDArray[np.float64]
 
 MIN_CABLE_LENGTH = 0.02  # [m] layouts that bring an anchor closer to its attachment are refused
 

@@ -35,16 +35,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import NDArray
 
 from cdrr_pin._io import atomic_write_text
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import InvalidArgument
 from cdrr_pin.model.shapes import attachment_points, link_segments
 
 if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
 
-FloatArray = NDArray[np.float64]
 
 TINY_INERTIA = 1e-11  # [kg·m²] smallest principal inertia written for a moving body
 TINY_MASS = 1e-11  # [kg] mass written for a moving body that has none

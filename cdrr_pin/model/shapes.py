@@ -10,12 +10,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
+
+from cdrr_pin._types import FloatArray
 
 if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
 
-FloatArray = NDArray[np.float64]
 
 MIN_SEGMENT = 1e-6  # [m] a link shorter than this gets no capsule
 

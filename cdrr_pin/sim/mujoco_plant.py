@@ -27,14 +27,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import InvalidArgument
 from cdrr_pin.model.mjcf import mjcf_document
 from cdrr_pin.sim.schedules import ConstantPlant, PlantSchedule
 
 if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
-
-FloatArray = NDArray[np.float64]
 
 
 def _import_mujoco() -> Any:

@@ -31,6 +31,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from cdrr_pin._io import atomic_write_text
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import CdrrError, InvalidArgument
 from cdrr_pin.model.shapes import attachment_points, link_segments
 
@@ -38,7 +39,6 @@ if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
     from cdrr_pin.sim.result import SimResult
 
-FloatArray = NDArray[np.float64]
 
 DISPLAY_RATE = 60.0  # [frames per simulated second] default decimation
 MAX_DISPLAY_RATE = 1000.0  # [Hz]

@@ -44,6 +44,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import (
     InvalidArgument,
     NonFiniteError,
@@ -52,8 +53,6 @@ from cdrr_pin.errors import (
     TooFewCables,
 )
 from cdrr_pin.workspace._kernels import facet_margins
-
-FloatArray = NDArray[np.float64]
 
 RANK_TOL = 1e-9
 """Relative tolerance of the rank tests (a column within this sine of a facet plane lies in

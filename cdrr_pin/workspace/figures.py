@@ -13,15 +13,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import InvalidArgument
 from cdrr_pin.model.robot import CableRobot
 from cdrr_pin.plotting._io import save_figure
 from cdrr_pin.workspace.maps import WorkspaceMap, workspace_map
 from cdrr_pin.workspace.required import RequiredSet
-
-FloatArray = NDArray[np.float64]
 
 SLICE_OVERHANG = 0.1  # share of each joint's range the slice shows beyond its limits
 

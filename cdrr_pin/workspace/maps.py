@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cdrr_pin._io import atomic_write
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import EmptyGrid, InvalidArgument, ShapeError
 from cdrr_pin.model.robot import CableRobot
 from cdrr_pin.workspace.capacity import margin_stack
@@ -29,7 +30,6 @@ from cdrr_pin.workspace.required import RequiredSet
 if TYPE_CHECKING:
     from cdrr_pin.sweep.executor import Executor
 
-FloatArray = NDArray[np.float64]
 
 DEFAULT_CHUNK = 2048  # configurations per chunk
 

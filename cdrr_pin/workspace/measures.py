@@ -18,12 +18,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.optimize import linprog
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.cables import wrench_closure
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

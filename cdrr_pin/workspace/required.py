@@ -13,11 +13,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import InvalidArgument
-
-FloatArray = NDArray[np.float64]
 
 
 def _box(name: str, value: ArrayLike | None, size: int | None, unit: str) -> FloatArray | None:
