@@ -67,3 +67,19 @@ def test_an_infeasible_start_that_the_loop_handles_is_a_note_not_a_refusal():
     s = parse_scenario(short_data(), source="short.toml", base=SWEEPS)
     notes = check_cases([(c.name, s, c.name, None) for c in s.cases])
     assert len(notes) == len(s.cases) and "the allocation at t = 0 is infeasible" in notes[0]
+
+
+def test_an_infeasible_start_goes_to_the_log_when_one_is_given():
+    """The commands pass their log: the note is one line there, not a Python warning."""
+    import warnings
+
+    s = parse_scenario(short_data(), source="short.toml", base=SWEEPS)
+    first = s.cases[0].name
+    lines: list[str] = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        run_cases(s, [first], duration=0.002, workers=1, log=lines.append)
+    assert len(lines) == 1 and lines[0].startswith("note: 1 case(s) start with an infeasible")
+    assert f"case {first!r}: the allocation at t = 0 is infeasible" in lines[0]
+    with pytest.warns(RuntimeWarning, match="start with an infeasible allocation"):
+        run_cases(s, [first], duration=0.002, workers=1)

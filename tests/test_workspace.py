@@ -196,7 +196,7 @@ def test_bad_input_names_what_to_change() -> None:
 
 # --- measures, maps and the CLI --------------------------------------------------------------
 
-from cdrr_pin.errors import EmptyGrid, InvalidArgument, ScenarioError  # noqa: E402
+from cdrr_pin.errors import EmptyGrid, InvalidArgument, ScenarioError, SizeError  # noqa: E402
 from cdrr_pin.workspace import RequiredSet, joint_grid, workspace_map  # noqa: E402
 from cdrr_pin.workspace.measures import tension_factor  # noqa: E402
 
@@ -264,6 +264,9 @@ def test_empty_and_inverted_grids_are_named(paper_robot) -> None:
         workspace_map(paper_robot, configurations=np.zeros((0, 3)))
     with pytest.raises(EmptyGrid, match="swap them"):
         joint_grid([0.0, 1.0], [1.0, 0.5], 3)
+    # a grid that cannot fit is refused before anything is allocated, with its size
+    with pytest.raises(SizeError, match=r"1000 x 1000 x 1000 points: would need 1e\+09"):
+        workspace_map(paper_robot, grid=1000)
     with pytest.raises(InvalidArgument, match="either configurations or grid"):
         workspace_map(paper_robot)
     with pytest.raises(ShapeError, match=r"\(k, 3\)"):

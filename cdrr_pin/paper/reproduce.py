@@ -307,6 +307,7 @@ def reproduce(
             workers=workers,
             progress=progress,
             executor=executor,
+            log=log,
         )
         metrics: dict[str, dict[str, Any]] = {}
         for name in case_names:

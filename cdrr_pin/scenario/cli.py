@@ -54,6 +54,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             duration=args.duration,
             progress=True,
             executor=executor,
+            log=lambda line: print(line, file=sys.stderr),
         )
     metrics = {
         n: {**r.metrics, "npz": Path(r.npz).name if r.npz else None} for n, r in results.items()

@@ -399,10 +399,14 @@ def run_tasks(
     progress: RunProgress | None = None,
     keep_results: bool = False,
     executor: Executor | None = None,
+    log: Callable[[str], None] | None = None,
 ) -> dict[str, CaseResult]:
     """Run simulations on ``executor`` (default: ``workers`` local processes, all cores).
 
-    Every task is checked first (:func:`check_cases`: nothing starts if any fails). The .npz
+    Every task is checked first (:func:`check_cases`: nothing starts if any fails). The
+    cases that start with an infeasible allocation (the paper's do: the reference moves at
+    t = 0 while the arm is at rest) are reported through ``log`` when given, else as one
+    :class:`RuntimeWarning`. The .npz
     of a task with ``save`` is written atomically into ``out_dir`` (as ``KEY.npz``) by this
     process when ``out_dir`` is given, so a Dask cluster needs no shared file system.
     An interruption (KeyboardInterrupt) stops the workers at once and is re-raised.
@@ -419,12 +423,14 @@ def run_tasks(
     plans: dict[tuple[Any, ...], JointTrajectory] = {}
     notes = check_cases(checks, duration, plans)
     if notes:
-        warnings.warn(
+        note = (
             f"{len(notes)} case(s) start with an infeasible allocation (recorded as such, "
-            "the least-wrench-error tensions applied):\n  " + "\n  ".join(notes),
-            RuntimeWarning,
-            stacklevel=2,
+            "the least-wrench-error tensions applied):\n  " + "\n  ".join(notes)
         )
+        if log is not None:
+            log("note: " + note)
+        else:
+            warnings.warn(note, RuntimeWarning, stacklevel=2)
     own = executor is None
     ex: Executor = (
         LocalExecutor(max(1, min(workers or os.cpu_count() or 1, len(tasks))))
@@ -485,6 +491,7 @@ def run_cases(
     progress: RunProgress | bool | None = None,
     keep_results: bool = False,
     executor: Executor | None = None,
+    log: Callable[[str], None] | None = None,
 ) -> dict[str, CaseResult]:
     """Run the distinct cases among ``names`` in parallel and return them by name; a case with
     ``same_as`` gets the result of its target (one simulation for both).
@@ -503,7 +510,7 @@ def run_cases(
         if progress is True
         else (progress or None)
     )
-    results = run_tasks(tasks, out_dir, duration, workers, bar, keep_results, executor)
+    results = run_tasks(tasks, out_dir, duration, workers, bar, keep_results, executor, log)
     out: dict[str, CaseResult] = {}
     for n in names:
         spec = s.case(n)

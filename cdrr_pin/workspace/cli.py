@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import math
 from pathlib import Path
 
 import numpy as np
@@ -16,20 +17,21 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
     from cdrr_pin.sweep.executor import make_executor
     from cdrr_pin.workspace.config import load_workspace_spec
     from cdrr_pin.workspace.figures import plot_hand_positions, plot_slices, slice_map
-    from cdrr_pin.workspace.maps import ProgressBar, workspace_map
+    from cdrr_pin.workspace.maps import ProgressBar, grid_shape, workspace_map
 
     scenario = load_scenario(args.scenario)
     robot = build_robot(scenario)
     spec = load_workspace_spec(args.scenario, robot.nq)
     q_ref = initial_configuration(scenario, robot)
     grid = spec.grid if args.grid is None else args.grid
+    shape = grid_shape(robot.nq, grid)  # refused here, before any output, if it cannot run
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(f"cannot create the output directory {out}: {exc}") from None
     label = f"workspace {scenario.name}"
-    print(f"{label}: {robot}, {grid}^{robot.nq} = {grid**robot.nq} configurations")
+    print(f"{label}: {robot}, {grid}^{robot.nq} = {math.prod(shape)} configurations")
     bar = ProgressBar(label)
     if args.workers is None and args.scheduler is None:
         wmap = workspace_map(

@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cdrr_pin._io import atomic_write
 from cdrr_pin._types import FloatArray
-from cdrr_pin.errors import EmptyGrid, InvalidArgument, ShapeError
+from cdrr_pin.errors import EmptyGrid, InvalidArgument, ShapeError, SizeError
 from cdrr_pin.model.robot import CableRobot
 from cdrr_pin.workspace.capacity import margin_stack
 from cdrr_pin.workspace.measures import measures
@@ -32,6 +32,36 @@ if TYPE_CHECKING:
 
 
 DEFAULT_CHUNK = 2048  # configurations per chunk
+
+
+MAX_GRID = 10**7
+"""Most configurations one map may hold (its arrays then take about 1-2 GB; 25 points per joint
+for 5 joints is 9.8e6)."""
+
+
+def grid_shape(n: int, points: int | Sequence[int]) -> tuple[int, ...]:
+    """The samples per joint of a grid over n joints, checked.
+
+    Raises:
+        EmptyGrid: A joint would have fewer than 1 sample.
+        SizeError: More than :data:`MAX_GRID` configurations.
+    """
+    counts = np.broadcast_to(np.asarray(points), (n,)) if np.ndim(points) == 0 else points
+    shape = tuple(int(c) for c in np.asarray(counts).ravel())
+    if len(shape) != n or min(shape) < 1:
+        raise EmptyGrid(
+            f"a grid needs at least 1 point per joint for {n} joints, got points = {points!r}; "
+            "give --grid N with N >= 1"
+        )
+    total = math.prod(shape)
+    if total > MAX_GRID:
+        raise SizeError(
+            f"a grid of {' x '.join(map(str, shape))} points",
+            f"{total:.3g} configurations",
+            f"the limit of {MAX_GRID:.0e} configurations per map",
+            "give fewer points per joint (--grid N), or map along a trajectory instead",
+        )
+    return shape
 
 
 def joint_grid(
@@ -47,6 +77,7 @@ def joint_grid(
 
     Raises:
         EmptyGrid: A joint has fewer than 1 sample, or the bounds are inverted or not finite.
+        SizeError: More than :data:`MAX_GRID` configurations (see :func:`grid_shape`).
     """
     lo = np.atleast_1d(np.asarray(lower, dtype=np.float64))
     hi = np.atleast_1d(np.asarray(upper, dtype=np.float64))
@@ -58,13 +89,7 @@ def joint_grid(
     if (hi < lo).any():
         j = int(np.flatnonzero(hi < lo)[0])
         raise EmptyGrid(f"joint {j}: upper bound {hi[j]:g} < lower bound {lo[j]:g} rad; swap them")
-    counts = np.broadcast_to(np.asarray(points), (n,)) if np.ndim(points) == 0 else points
-    shape = tuple(int(c) for c in np.asarray(counts).ravel())
-    if len(shape) != n or min(shape) < 1:
-        raise EmptyGrid(
-            f"a grid needs at least 1 point per joint for {n} joints, got points = {points!r}; "
-            "give --grid N with N >= 1"
-        )
+    shape = grid_shape(n, points)
     axes = [
         np.linspace(lo[j], hi[j], shape[j]) if shape[j] > 1 else np.array([0.5 * (lo[j] + hi[j])])
         for j in range(n)
