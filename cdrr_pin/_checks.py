@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cdrr_pin._types import FloatArray
-from cdrr_pin.errors import NonFiniteError, ShapeError
+from cdrr_pin.errors import NonFiniteError, ShapeError, TensionBoundsError
 
 _F64 = np.dtype(np.float64)
 
@@ -52,3 +52,25 @@ def as_matrix(name: str, value: ArrayLike, shape: tuple[int | None, int | None])
         bad = np.argwhere(~np.isfinite(arr))[0]
         raise NonFiniteError(name, tuple(int(i) for i in bad))
     return arr
+
+
+def check_tension_bounds(f_min: ArrayLike, f_max: ArrayLike) -> None:
+    """The one check of tension bounds [N], used by cable sets, allocators, batches and the
+    workspace analysis: f_min finite and ≥ 0 (cables only pull), f_max ≥ f_min (f_max may be
+    +inf where the caller allows it). The arrays must have one shape (broadcast them first);
+    NaN is refused before, as a :class:`~cdrr_pin.errors.NonFiniteError` naming the argument.
+
+    Raises:
+        TensionBoundsError: The first cable (the last index) whose bounds fail, with both bounds
+            and what to change.
+    """
+    lo = np.asarray(f_min, dtype=np.float64)
+    hi = np.asarray(f_max, dtype=np.float64)
+    for bad, problem in (
+        (~np.isfinite(lo) | (lo < 0.0), "f_min must be finite and >= 0 (cables only pull)"),
+        (hi < lo, "f_max must be >= f_min; swap or fix them"),
+    ):
+        if bad.any():
+            at = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
+            cable = at[-1] if at else 0
+            raise TensionBoundsError(cable, float(lo[at]), float(hi[at]), problem)

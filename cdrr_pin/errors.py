@@ -343,6 +343,7 @@ class TensionBoundsError(InvalidArgument):
         self.cable = cable
         self.f_min = f_min
         self.f_max = f_max
+        self.problem = problem
         super().__init__(
             f"tension bounds of cable {cable}: f_min = {f_min:g} N, f_max = {f_max:g} N: {problem}"
         )

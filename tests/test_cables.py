@@ -247,12 +247,13 @@ def test_good_file_loads(tmp_path):
         (
             'frame = "cable3"',
             'frame = "cable3"\nf_min = 200.0',
-            r"cable 'c1', field 'f_min': f_min = 200 N is larger than f_max = 150 N",
+            r"cable 'c1', field 'f_min': f_min = 200 N, f_max = 150 N: f_max must be >= f_min",
         ),
         (
             'frame = "cable3"',
             'frame = "cable3"\nf_min = -1.0',
-            r"cable 'c1', field 'f_min': must be >= 0",
+            r"cable 'c1', field 'f_min': f_min = -1 N, f_max = 150 N: "
+            r"f_min must be finite and >= 0",
         ),
         (
             'frame = "cable3"',

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -163,3 +165,32 @@ def test_other_bad_arguments_are_project_errors(paper_robot):
     a = np.stack([paper_robot.structure_matrix(np.deg2rad([-10.0, 150.0, 280.0]))] * 2)
     with pytest.raises(errors.ShapeError, match="f_min/f_max"):
         solve_batch(a, np.ones((2, 3)), f_min=[1.0, 2.0])
+
+
+@pytest.mark.parametrize(
+    ("f_min", "f_max", "problem"),
+    [
+        (5.0, 1.0, "f_max must be >= f_min; swap or fix them"),
+        (-1.0, 1.0, "f_min must be finite and >= 0 (cables only pull)"),
+    ],
+)
+def test_one_tension_bound_check_behind_every_entry_point(f_min, f_max, problem):
+    """A cable file, an allocator, a batch of problems and the workspace analysis refuse the
+    same bounds with the same words: one validation, each caller adding only its context."""
+    from cdrr_pin.allocation import OsqpAllocator, solve_batch
+    from cdrr_pin.cables import Cable, CableSet
+    from cdrr_pin.errors import CableSetError, TensionBoundsError
+    from cdrr_pin.workspace import capacity_margin
+
+    A = np.array([[1.0, -1.0, 0.5, 0.2], [0.0, 1.0, -1.0, 0.3], [0.2, 0.0, 1.0, -1.0]])
+    attempts = [
+        lambda: OsqpAllocator(f_min, f_max),
+        lambda: solve_batch(A[None], np.zeros((1, 3)), f_min, f_max),
+        lambda: capacity_margin(A, f_min, f_max, np.zeros(3)),
+    ]
+    for attempt in attempts:
+        with pytest.raises(TensionBoundsError, match=re.escape(problem)):
+            attempt()
+    with pytest.raises(CableSetError, match=re.escape(problem)) as info:
+        CableSet((Cable("c1", (1.0, 0.0, 0.0), "hand", f_min=f_min, f_max=f_max),))
+    assert "cable 'c1'" in str(info.value)

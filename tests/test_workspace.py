@@ -174,7 +174,7 @@ def test_bad_input_names_what_to_change() -> None:
     a = np.ones((3, 4))
     with pytest.raises(TooFewCables, match="at least 4 cables"):
         capacity_margin(np.ones((3, 2)), 0.0, 1.0, np.zeros(3))
-    with pytest.raises(TensionBoundsError, match=r"cable 2.*f_min must be <= f_max"):
+    with pytest.raises(TensionBoundsError, match=r"cable 2.*f_max must be >= f_min"):
         capacity_margin(a, [0.0, 0.0, 5.0, 0.0], 1.0, np.zeros(3))
     with pytest.raises(TensionBoundsError, match="cables only pull"):
         capacity_margin(a, -1.0, 1.0, np.zeros(3))

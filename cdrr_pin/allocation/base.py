@@ -25,6 +25,7 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import ArrayLike
 
+from cdrr_pin._checks import check_tension_bounds
 from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.record import AllocationRecord
@@ -258,19 +259,11 @@ class Allocator:
     ) -> None:
         self.f_min = _bounds("f_min", f_min)
         self.f_max = _bounds("f_max", f_max)
-        if (self.f_min < 0).any() or not np.isfinite(self.f_min).all():
-            raise InvalidArgument(
-                f"f_min must be finite and >= 0 N (cables only pull), got {self.f_min}"
-            )
         try:
-            ok = bool((np.asarray(self.f_max) >= np.asarray(self.f_min)).all())
+            lo_b, hi_b = np.broadcast_arrays(self.f_min, self.f_max)
         except ValueError:
             raise ShapeError("f_max", self.f_min.shape, self.f_max.shape) from None
-        if not ok:
-            raise InvalidArgument(
-                f"f_max must be >= f_min for every cable, got f_min={self.f_min}, "
-                f"f_max={self.f_max} [N]"
-            )
+        check_tension_bounds(lo_b, hi_b)
         self._weights = None if weights is None else _bounds("weights", weights)
         if self._weights is not None and not (
             (self._weights > 0).all() and np.isfinite(self._weights).all()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from cdrr_pin._checks import check_tension_bounds
 from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.base import MAX_STRUCTURE, Allocation, Allocator
 from cdrr_pin.allocation.record import AllocationRecord
@@ -85,10 +86,7 @@ def solve_batch(
         raise NonFiniteError("f_max", tuple(int(i) for i in np.argwhere(np.isnan(hi))[0]))
     if not np.isfinite(lo).all():
         raise NonFiniteError("f_min", tuple(int(i) for i in np.argwhere(~np.isfinite(lo))[0]))
-    if (lo < 0).any():
-        raise InvalidArgument("f_min must be >= 0 N for every cable (cables only pull)")
-    if (hi < lo).any():
-        raise InvalidArgument("f_max must be >= f_min for every cable [N]")
+    check_tension_bounds(lo, hi)
     weighted = weights is not None or reference is not None
     c = np.zeros((k, m)) if reference is None else _per_row("reference", reference, k, m)
     if not np.isfinite(c).all():

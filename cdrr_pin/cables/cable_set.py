@@ -35,10 +35,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from cdrr_pin._checks import check_tension_bounds
 from cdrr_pin._toml import read_toml
 from cdrr_pin._types import FloatArray
 from cdrr_pin.cables._kernels import structure_into as _structure_into
-from cdrr_pin.errors import CableSetError, FrameNotFound
+from cdrr_pin.errors import CableSetError, FrameNotFound, TensionBoundsError
 
 DEFAULT_F_MIN = 1.0  # [N] a cable must stay taut
 DEFAULT_F_MAX = 150.0  # [N] what a rehabilitation motor can give
@@ -138,20 +139,15 @@ class CableSet:
             _point(self.source, c.name, "offset", c.offset)
             f_min = _tension(self.source, c.name, "f_min", c.f_min)
             f_max = _tension(self.source, c.name, "f_max", c.f_max)
-            if f_min < 0.0:
+            try:
+                check_tension_bounds(f_min, f_max)
+            except TensionBoundsError as exc:
                 raise CableSetError(
                     self.source,
-                    f"must be >= 0 (cables only pull), got {f_min:g} N",
+                    f"f_min = {f_min:g} N, f_max = {f_max:g} N: {exc.problem}",
                     c.name,
                     "f_min",
-                )
-            if f_min > f_max:
-                raise CableSetError(
-                    self.source,
-                    f"f_min = {f_min:g} N is larger than f_max = {f_max:g} N",
-                    c.name,
-                    "f_min",
-                )
+                ) from None
         if not self.cables:
             raise CableSetError(self.source, "no cable defined (add [[cable]] tables)")
         object.__setattr__(self, "_names", tuple(c.name for c in self.cables))

@@ -44,12 +44,12 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin._checks import check_tension_bounds
 from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import (
     InvalidArgument,
     NonFiniteError,
     ShapeError,
-    TensionBoundsError,
     TooFewCables,
 )
 from cdrr_pin.workspace._kernels import facet_margins
@@ -96,11 +96,7 @@ def tension_bounds(f_min: ArrayLike, f_max: ArrayLike, m: int) -> tuple[FloatArr
         _finite(name, arr)
         out.append(arr)
     lo, hi = out
-    for i in range(m):
-        if lo[i] > hi[i]:
-            raise TensionBoundsError(i, lo[i], hi[i], "f_min must be <= f_max; swap or fix them")
-        if lo[i] < 0.0:
-            raise TensionBoundsError(i, lo[i], hi[i], "f_min must be >= 0 (cables only pull)")
+    check_tension_bounds(lo, hi)
     return lo, hi
 
 
