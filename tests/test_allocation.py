@@ -675,3 +675,12 @@ def test_the_loop_writes_the_allocation_record(name, tmp_path):
     back = SimResult.load(res.save(tmp_path / "run.npz"))
     for field in ("status", "residual", "bound_violation", "interval_width", "slack"):
         np.testing.assert_array_equal(getattr(back, field), getattr(res, field))
+
+
+def test_a_name_of_earlier_releases_says_where_it_went():
+    with pytest.raises(ImportError, match="solve_batch returns an AllocationRecord now"):
+        from cdrr_pin.allocation import BatchAllocation  # noqa: F401
+    with pytest.raises(AttributeError, match="has no attribute 'NoSuchThing'"):
+        import cdrr_pin.allocation as allocation
+
+        allocation.NoSuchThing  # noqa: B018

@@ -157,3 +157,17 @@ __all__ = [
     "make_allocator",
     "solve_batch",
 ]
+
+_MOVED = {
+    "BatchAllocation": "solve_batch returns an AllocationRecord now (named columns: tensions, "
+    "status, residual, bound_violation, interval_width, slack, iterations; record.row(k) is the "
+    "Allocation of problem k)",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """Names of earlier releases that went away: an error that says where they went (an
+    ImportError, which ``from cdrr_pin.allocation import NAME`` passes on with its message)."""
+    if name in _MOVED:
+        raise ImportError(f"cdrr_pin.allocation.{name} is gone: {_MOVED[name]}")
+    raise AttributeError(f"module 'cdrr_pin.allocation' has no attribute {name!r}")
