@@ -147,6 +147,28 @@ def _cholesky_solve(M: np.ndarray, p: int, b: np.ndarray, x: np.ndarray, rel: fl
 
 
 @kernel
+def _normal_equations(
+    A: np.ndarray, cols: np.ndarray, p: int, rhs: np.ndarray, N: np.ndarray, y: np.ndarray
+) -> None:
+    """N = A_cᵀA_c and y = A_cᵀ rhs for the first p columns ``cols`` of A (the fit of a bounded
+    least-squares step, solved by :func:`_cholesky`)."""
+    n = A.shape[0]
+    for a in range(p):
+        ja = cols[a]
+        s = 0.0
+        for i in range(n):
+            s += A[i, ja] * rhs[i]
+        y[a] = s
+        for bb in range(a + 1):
+            jb = cols[bb]
+            t = 0.0
+            for i in range(n):
+                t += A[i, ja] * A[i, jb]
+            N[a, bb] = t
+            N[bb, a] = t
+
+
+@kernel
 def _cholesky(M: np.ndarray, p: int, rel: float) -> bool:
     """M[:p, :p] = L Lᵀ in place (L in the lower triangle); False for a small pivot."""
     for j in range(p):
@@ -713,19 +735,7 @@ def _complete(
         rhs[i] = s
     N = np.empty((p, p))
     y = np.empty(p)
-    for a in range(p):
-        ja = idx[a]
-        s = 0.0
-        for i in range(n):
-            s += A[i, ja] * rhs[i]
-        y[a] = s
-        for bb in range(a + 1):
-            jb = idx[bb]
-            t = 0.0
-            for i in range(n):
-                t += A[i, ja] * A[i, jb]
-            N[a, bb] = t
-            N[bb, a] = t
+    _normal_equations(A, idx, p, rhs, N, y)
     if not _cholesky(N, p, 1e-14):
         return False
     fs = np.empty(p)
@@ -1041,19 +1051,7 @@ def least_wrench_error(
                     if state[j] != 0:
                         s -= A[i, j] * F[j]
                 rhs[i] = s
-            for a in range(p):
-                ja = free[a]
-                s = 0.0
-                for i in range(n):
-                    s += A[i, ja] * rhs[i]
-                y[a] = s
-                for bb in range(a + 1):
-                    jb = free[bb]
-                    t = 0.0
-                    for i in range(n):
-                        t += A[i, ja] * A[i, jb]
-                    N[a, bb] = t
-                    N[bb, a] = t
+            _normal_equations(A, free, p, rhs, N, y)
             solved = _cholesky_solve(N, p, y, zf, 1e-14)
             wrong_side = False
             if solved and just_added:
