@@ -249,7 +249,14 @@ class LocalExecutor(Executor):
                     worker.kill()
                     code = worker.proc.wait()
                     if not fut.done():
-                        fut.set_exception(WorkerDied(worker.proc.pid, code, label))
+                        # a Ctrl-C sent to the process group in the moment between the
+                        # worker's fork and its own new session ends it with SIGINT: that is
+                        # the user's interrupt, not a dead worker
+                        fut.set_exception(
+                            KeyboardInterrupt()
+                            if code == -signal.SIGINT
+                            else WorkerDied(worker.proc.pid, code, label)
+                        )
                     with self._lock:
                         self._workers.discard(worker)
                     worker = None

@@ -76,6 +76,22 @@ def test_a_dying_worker_is_named_and_replaced():
         assert ex.result(ex.submit(_square, 3)) == 9  # a new worker took over
 
 
+def _interrupted_by_the_group(_: object) -> None:
+    """What a Ctrl-C to the process group does to a worker caught between its fork and its own
+    session: SIGINT at its default disposition."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(10)
+
+
+def test_a_worker_ended_by_sigint_is_the_users_interrupt_not_a_dead_worker():
+    with LocalExecutor(1) as ex:
+        with pytest.raises(KeyboardInterrupt):
+            ex.result(ex.submit(_interrupted_by_the_group, None))
+        with pytest.raises(WorkerDied, match="exit code 7"):  # any other end is still named
+            ex.result(ex.submit(_dies, 7))
+
+
 def test_abandon_kills_running_workers_at_once():
     ex = LocalExecutor(2)
     handles = [ex.submit(_sleep, 60.0) for _ in range(3)]
