@@ -7,7 +7,8 @@ For every controller × allocator it prints the median wall time per step of
 repeats, the real-time factor (simulated s / wall s) and a breakdown per step:
 
 - dynamics: the four ``pinocchio.aba`` calls of an RK4 step with the plant model;
-- geometry: ``CableGeometry.structure_into`` (once per step with held geometry);
+- geometry: ``CableGeometry.structure_writer``'s call, as the loop makes it (once per step
+  with held geometry);
 - allocation: ``allocator.solve_into`` (the loop's call: no result object);
 - controller: ``controller.torque``;
 - bookkeeping: the rest (the RK4 stage kernels, the applied torque, records, result and hand
@@ -80,9 +81,10 @@ def breakdown(sim: Simulation, res: SimResult, samples: int, repeats: int) -> di
     refs = list(zip(res.q_des[:k], res.v_des[:k], res.a_des[:k], strict=True))
     ts = list(res.t[:k])
     mats = [geo.structure_matrix(model, data, q) for q in qs]
-    aba, structure_into = pin.aba, geo.structure_into
-    torque, solve_into = sim.controller.torque, sim.allocator.solve_into
+    aba = pin.aba
     out = np.empty((robot.nv, robot.ncables))
+    structure = geo.structure_writer(model, data, out)
+    torque, solve_into = sim.controller.torque, sim.allocator.solve_into
     rec = AllocationRecord(k, robot.ncables)
 
     def dynamics() -> None:
@@ -94,7 +96,7 @@ def breakdown(sim: Simulation, res: SimResult, samples: int, repeats: int) -> di
 
     def geometry() -> None:
         for q in qs:
-            structure_into(model, data, q, out)
+            structure(q)
 
     def allocation() -> None:
         sim.allocator.reset()

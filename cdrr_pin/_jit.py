@@ -49,3 +49,24 @@ def kernel(fn: F) -> F:
             )
         _uncached.append(fn.__qualname__)
         return cast(F, numba.njit(cache=False, nogil=True, error_model="numpy")(fn))
+
+
+def compiled_for(fn: F, *example: Any) -> F:
+    """``fn``'s machine code for the argument types of ``example``, without numba's dispatch.
+
+    A numba kernel called through its dispatcher resolves the type of every argument on every
+    call: about 0.15 µs plus 0.05 µs per array, which on the loop's tiny arrays costs more than
+    the arithmetic. The simulation loop calls about ten kernels per step, always with the same
+    array objects (its own records and work arrays), so it resolves the types once, here, and
+    calls the compiled code directly.
+
+    The returned function does **not** check its arguments: an array of another dtype, number
+    of dimensions or layout than the example's is read as if it had the example's (wrong
+    numbers, not an error). Use it only where the caller owns the arrays, or after checking
+    dtype, shape and contiguity. The example arguments are only typed, not passed to ``fn``.
+    With ``NUMBA_DISABLE_JIT=1`` (no dispatcher) ``fn`` itself is returned.
+    """
+    compile_ = getattr(fn, "compile", None)
+    if compile_ is None:  # NUMBA_DISABLE_JIT=1: a plain Python function
+        return fn
+    return cast(F, compile_(tuple(numba.typeof(a) for a in example)))

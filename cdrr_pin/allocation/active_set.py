@@ -90,6 +90,6 @@ class ActiveSetAllocator(Allocator):
             self._warm = False
         lo, hi = self._box()
         warm = self._warm and self.warm_start
-        code = _k.exact_into(A, tau, self._h, self._target(), lo, hi, nu, warm, _k.OPTIMAL, row)
+        code = self._exact_into(A, tau, self._h, self._target(), lo, hi, nu, warm, _k.OPTIMAL, row)
         self._warm = True
         return method_name(code, tau) if code == _k.M_OVERFLOW else _NAMES[code]

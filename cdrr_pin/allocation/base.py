@@ -18,14 +18,17 @@ The allocators know only matrices and bounds: nothing here imports Pinocchio or 
 from __future__ import annotations
 
 import enum
+import functools
 import math
 import time
+from collections.abc import Callable
 from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from cdrr_pin._checks import check_tension_bounds
+from cdrr_pin._jit import compiled_for
 from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.record import AllocationRecord
@@ -210,6 +213,24 @@ def view_allocation(
     return alloc
 
 
+@functools.cache
+def row_kernels() -> tuple[Callable[..., int], Callable[..., int], Callable[..., bool]]:
+    """``exact_into``, ``interval_into`` and ``inputs_ok`` compiled for the row solvers' types.
+
+    The row solvers pass only float64 C-contiguous arrays (A and τ checked by
+    :func:`checked_problem` or by :meth:`Allocator.solve_into`, the bounds, weights and
+    multipliers made here), so they call the kernels' machine code without numba's per-call
+    type dispatch (see :func:`cdrr_pin._jit.compiled_for`): about 0.5 µs less per allocation.
+    Compiled (or loaded from numba's cache) on first use.
+    """
+    m2, v = np.empty((1, 1)), np.empty(1)
+    return (
+        compiled_for(_k.exact_into, m2, v, v, v, v, v, v, True, 0, v),
+        compiled_for(_k.interval_into, m2, v, v, v, v, v, True, v),
+        compiled_for(_k.inputs_ok, m2, v, 1.0),
+    )
+
+
 def _bounds(name: str, value: ArrayLike) -> FloatArray:
     try:
         arr = np.array(value, dtype=np.float64)
@@ -304,6 +325,20 @@ class Allocator:
         self._c: FloatArray = np.empty(0)
         self._weighted = False
         self._previous: FloatArray | None = None
+        self._exact_into, self._interval_into, self._inputs_ok = row_kernels()
+
+    _KERNEL_FIELDS = ("_exact_into", "_interval_into", "_inputs_ok")
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The state without the compiled kernels' entry points (they do not pickle)."""
+        state = self.__dict__.copy()
+        for name in self._KERNEL_FIELDS:
+            state.pop(name, None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._exact_into, self._interval_into, self._inputs_ok = row_kernels()
 
     # --- construction helpers ----------------------------------------------------------------
 
@@ -449,7 +484,7 @@ class Allocator:
             and 0 <= k < record.data.shape[0]
             and A.flags.c_contiguous
             and tau.flags.c_contiguous
-            and _k.inputs_ok(A, tau, MAX_STRUCTURE)
+            and self._inputs_ok(A, tau, MAX_STRUCTURE)
         ):
             row = record.data[k]
             self._solve_row(A, tau, row)

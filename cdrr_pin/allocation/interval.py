@@ -67,12 +67,12 @@ class LambdaIntervalAllocator(Allocator):
             )
         lo, hi = self._box()
         c = self._target()
-        if _k.interval_into(A, tau, lo, hi, self._h, c, self._weighted, row) == 1:
+        if self._interval_into(A, tau, lo, hi, self._h, c, self._weighted, row) == 1:
             return "interval"
         # empty interval (infeasible τ) or rank-deficient A: the exact general method
         if self._nu.shape[0] != n:
             self._nu = np.zeros(n)
         else:
             self._nu[:] = 0.0
-        code = _k.exact_into(A, tau, self._h, c, lo, hi, self._nu, False, _k.FALLBACK, row)
+        code = self._exact_into(A, tau, self._h, c, lo, hi, self._nu, False, _k.FALLBACK, row)
         return method_name(code, tau)

@@ -249,7 +249,7 @@ class OsqpAllocator(Allocator):
             _k.evidence_into(A, tau, np.clip(x, lo, hi), lo, hi, _k.INACCURATE, iters, row)
             return "osqp"
         if m == n + 1:  # one redundant cable: the closed-form interval method (Eqs. 10-15)
-            if _k.interval_into(A, tau, lo, hi, self._h, c, True, row) == 1:
+            if self._interval_into(A, tau, lo, hi, self._h, c, True, row) == 1:
                 row[_k.STATUS + m] = _k.FALLBACK
                 row[_k.ITERATIONS + m] = iters
                 return "interval"
@@ -259,7 +259,7 @@ class OsqpAllocator(Allocator):
         warm = status_ok and y is not None and bool(np.isfinite(y[:n]).all())
         if warm:
             nu[:] = y[:n]
-        code = _k.exact_into(A, tau, self._h, c, lo, hi, nu, warm, _k.FALLBACK, row)
+        code = self._exact_into(A, tau, self._h, c, lo, hi, nu, warm, _k.FALLBACK, row)
         row[_k.ITERATIONS + m] += iters
         # warm start the next call from the exact answer, not from OSQP's failed one
         if self._fast and self._solver is not None:

@@ -36,10 +36,11 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from cdrr_pin._checks import check_tension_bounds
+from cdrr_pin._jit import compiled_for
 from cdrr_pin._toml import read_toml
 from cdrr_pin._types import FloatArray
 from cdrr_pin.cables._kernels import structure_into as _structure_into
-from cdrr_pin.errors import CableSetError, FrameNotFound, TensionBoundsError
+from cdrr_pin.errors import CableSetError, FrameNotFound, ShapeError, TensionBoundsError
 
 DEFAULT_F_MIN = 1.0  # [N] a cable must stay taut
 DEFAULT_F_MAX = 150.0  # [N] what a rehabilitation motor can give
@@ -399,9 +400,55 @@ class CableGeometry:
         (≈ 3 µs instead of ≈ 8 µs). It agrees with :meth:`structure_matrix` to rounding (the
         tests check 1e-13). ``q`` is not validated.
         """
+        return self._write(_structure_into, model, data, q, out)
+
+    def structure_writer(
+        self, model: pin.Model, data: pin.Data, out: FloatArray
+    ) -> Callable[[FloatArray], FloatArray]:
+        """:meth:`structure_into` bound to ``model``, ``data`` and ``out``: ``write(q)``.
+
+        For a loop that writes A(q) into the same array at every step (the simulation loop):
+        ``out`` is checked once, here, and the kernel is then called without numba's per-call
+        type dispatch (:func:`cdrr_pin._jit.compiled_for`), about 0.4 µs less per call. The
+        same kernel as :meth:`structure_into`, so the same bits. ``q`` is not validated.
+
+        Raises:
+            ShapeError: ``out`` is not a C-contiguous float64 array of shape (nv, m).
+        """
+        shape = (model.nv, self._m)
+        if not (
+            type(out) is np.ndarray
+            and out.dtype == np.float64
+            and out.flags.c_contiguous
+            and out.shape == shape
+        ):
+            raise ShapeError(
+                "out", f"a C-contiguous float64 array {shape}", getattr(out, "shape", type(out))
+            )
+        # the argument types of the kernel's calls: Pinocchio's Jacobian and placements as
+        # Pinocchio returns them (typed on real ones), and the arrays of this geometry
+        jac = pin.computeJointJacobians(model, data, pin.neutral(model))
+        hs = tuple(map(_HOMOGENEOUS, self._pick(data.oMi.tolist())))
+        kernel = compiled_for(_structure_into, self._q, hs, jac, self.support, out)
+        write = self._write
+
+        def write_structure(q: FloatArray) -> FloatArray:
+            return write(kernel, model, data, q, out)
+
+        return write_structure
+
+    def _write(
+        self,
+        kernel: Callable[..., float],
+        model: pin.Model,
+        data: pin.Data,
+        q: FloatArray,
+        out: FloatArray,
+    ) -> FloatArray:
+        """A(q) into ``out`` by the structure kernel (``kernel``: it or its compiled code)."""
         jac = pin.computeJointJacobians(model, data, q)
         hs = tuple(map(_HOMOGENEOUS, self._pick(data.oMi.tolist())))
-        if _structure_into(self._q, hs, jac, self.support, out) < MIN_LENGTH:
+        if kernel(self._q, hs, jac, self.support, out) < MIN_LENGTH:
             self._check_lengths(self.lengths(model, data, q), q)
         return out
 

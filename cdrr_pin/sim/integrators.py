@@ -21,6 +21,7 @@ from typing import Protocol
 import numpy as np
 import pinocchio as pin
 
+from cdrr_pin._jit import compiled_for
 from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import SimulationError
 from cdrr_pin.sim._kernels import finish_into as _finish_into
@@ -80,7 +81,9 @@ def rk4(dt: float, q_rec: FloatArray, v_rec: FloatArray, torque_at: TorqueAt | N
     qs = np.empty(n)  # stage state, overwritten at every stage
     vs = np.empty(n)
     aba = pin.aba
-    stage_into, finish_into = _stage_into, _finish_into
+    # the step owns every array it passes to the kernels; ABA's q̈ is a fresh float64 C vector
+    stage_into = compiled_for(_stage_into, c_stage2, b, 2, qs, qs, vs)
+    finish_into = compiled_for(_finish_into, c_next, b, qs, q_rec, v_rec, 1)
 
     if torque_at is None:
 

@@ -29,6 +29,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from cdrr_pin._defaults import DEFAULT_DT
+from cdrr_pin._jit import compiled_for
 from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation.record import AllocationRecord
 from cdrr_pin.errors import InvalidArgument, SimulationDiverged, UnstableTimeStep
@@ -229,14 +230,17 @@ class Simulation:
 
         torque = self.controller.torque
         solve_into = _solve_into(self.allocator)
-        structure_into = geo.structure_into
+        # the loop owns every array it passes to this kernel (see compiled_for)
+        applied_into = compiled_for(_applied_into, a_mat, tensions, 0, omega_all, True, app_rec)
+        structure = geo.structure_writer(geo_model, geo_data, a_mat)  # q -> A(q) in a_mat
         torque_at: TorqueAt | None = None
         f_held = np.empty(m)  # F_k (+ Ω_k), held over the step with cable_update="stage"
         if self.cable_update == "stage":
-            a_stage = np.empty((n, m))  # A(q_s), overwritten at every stage
+            # A(q_s) into its own array, overwritten at every stage
+            stage_structure = geo.structure_writer(geo_model, geo_data, np.empty((n, m)))
 
             def stage_torque(qs: FloatArray) -> FloatArray:
-                return structure_into(geo_model, geo_data, qs, a_stage).dot(f_held)
+                return stage_structure(qs).dot(f_held)
 
             torque_at = stage_torque
 
@@ -255,11 +259,11 @@ class Simulation:
         for k, (q_d, v_d, a_d) in enumerate(references):
             q = q_rec[k]
             v = v_rec[k]
-            structure_into(geo_model, geo_data, q, a_mat)
+            structure(q)
             tau = torque(k * dt, q, v, q_d, v_d, a_d)
             tau_rec.append(tau)
             solve_into(a_mat, tau, record, k)
-            _applied_into(a_mat, tensions, k, omega_all, omega_on[k], app_rec)
+            applied_into(a_mat, tensions, k, omega_all, omega_on[k], app_rec)
             if k == steps:
                 break
             model, data = models[plant_of[k]]
