@@ -51,11 +51,18 @@ DEFAULT_SETTINGS: dict[str, Any] = {
     "eps_dual_inf": 1e-8,
     "polishing": True,
     "polish_refine_iter": 3,
-    "max_iter": 4000,
+    # The cap bounds OSQP's worst case: every answer is certified and a failed one goes to the
+    # exact kernel (microseconds), so iterations beyond the point where OSQP converges on
+    # well-posed problems only add latency. 1000 iterations cost about 0.3 ms on a 5×8
+    # problem; with 4000, 1 % of the 5×8 arm's feasible torques took over 1 ms. In the paper's
+    # reproduction 8 of 600 000 solves needed more than 1000 iterations (6 of them reached 4000
+    # and fell back anyway); with the cap its tables are unchanged and one more step falls
+    # back, to tensions within 2e-14 N of OSQP's.
+    "max_iter": 1000,
     "check_termination": 5,
     # A fixed interval for OSQP's adaptive rho: the default (0) times the factorisation to pick
     # the interval, which on these tiny problems leaves rho at its first value; a cold solve of
-    # the paper's gravity-holding problem then hit max_iter (4000 iterations) and needed the
+    # the paper's gravity-holding problem then hit the iteration cap (4000 then) and needed the
     # fallback, and converges in under 200 iterations with 25.
     "adaptive_rho_interval": 25,
     "warm_starting": True,
