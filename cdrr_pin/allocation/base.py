@@ -403,8 +403,10 @@ class Allocator:
 
     def _box(self) -> tuple[FloatArray, FloatArray]:
         """Bounds of this call: cable bounds narrowed by the rate limit around the previous F."""
+        if self.max_rate is None:
+            return self._lo, self._hi
         prev = self._previous
-        if self.max_rate is None or prev is None:
+        if prev is None:
             return self._lo, self._hi
         assert self.dt is not None
         step = self.max_rate * self.dt
@@ -480,7 +482,8 @@ class Allocator:
             and tau.dtype is _F64
             and A.ndim == 2
             and A.shape[1] == m == record.m
-            and tau.shape == (A.shape[0],)
+            and tau.ndim == 1
+            and tau.shape[0] == A.shape[0]
             and 0 <= k < record.data.shape[0]
             and A.flags.c_contiguous
             and tau.flags.c_contiguous
