@@ -1345,6 +1345,26 @@ def exact_into(
 
 
 @kernel
+def exact_into_packed(
+    A: np.ndarray,
+    tau: np.ndarray,
+    problem: np.ndarray,
+    nu: np.ndarray,
+    warm: bool,
+    ok_code: float,
+    row: np.ndarray,
+) -> int:
+    """:func:`exact_into` with ``problem`` = the rows (h, c, lo, hi) of one (4, m) array.
+
+    The same computation; an allocator whose weights, reference and bounds do not change from
+    call to call passes them as one array (four fewer arguments to convert per call).
+    """
+    return exact_into(
+        A, tau, problem[0], problem[1], problem[2], problem[3], nu, warm, ok_code, row
+    )
+
+
+@kernel
 def evidence_into(
     A: np.ndarray,
     tau: np.ndarray,

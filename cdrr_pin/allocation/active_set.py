@@ -24,6 +24,8 @@ from cdrr_pin.allocation import _kernels as _k
 from cdrr_pin.allocation.base import Allocator, FloatArray
 from cdrr_pin.allocation.exact import METHOD_NAMES, method_name
 
+_OPTIMAL = _k.OPTIMAL
+_OVERFLOW = _k.M_OVERFLOW
 _NAMES = {
     code: "active-set" if code == _k.M_DUAL_NEWTON else name for code, name in METHOD_NAMES.items()
 }
@@ -82,14 +84,20 @@ class ActiveSetAllocator(Allocator):
     def _on_configure(self, m: int) -> None:
         self._nu = np.zeros(0)
         self._warm = False
+        self._problem = np.stack([self._h, self._c, self._lo, self._hi])  # rows h, c, lo, hi
 
     def _solve_row(self, A: FloatArray, tau: FloatArray, row: FloatArray) -> str:
         nu = self._nu
         if nu.shape[0] != A.shape[0]:
             nu = self._nu = np.zeros(A.shape[0])
             self._warm = False
-        lo, hi = self._box()
         warm = self._warm and self.warm_start
-        code = self._exact_into(A, tau, self._h, self._target(), lo, hi, nu, warm, _k.OPTIMAL, row)
+        if self.max_rate is None and self._reference_mode != "previous":
+            # weights, reference and box fixed since _configure: one (4, m) array
+            code = self._exact_into_packed(A, tau, self._problem, nu, warm, _OPTIMAL, row)
+        else:  # the box narrowed by the rate limit, or the previous tensions as reference
+            lo, hi = self._box()
+            c = self._target()
+            code = self._exact_into(A, tau, self._h, c, lo, hi, nu, warm, _OPTIMAL, row)
         self._warm = True
-        return method_name(code, tau) if code == _k.M_OVERFLOW else _NAMES[code]
+        return _NAMES[code] if code != _OVERFLOW else method_name(code, tau)

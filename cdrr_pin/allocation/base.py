@@ -214,8 +214,11 @@ def view_allocation(
 
 
 @functools.cache
-def row_kernels() -> tuple[Callable[..., int], Callable[..., int], Callable[..., bool]]:
-    """``exact_into``, ``interval_into`` and ``inputs_ok`` compiled for the row solvers' types.
+def row_kernels() -> tuple[
+    Callable[..., int], Callable[..., int], Callable[..., bool], Callable[..., int]
+]:
+    """``exact_into``, ``interval_into``, ``inputs_ok`` and ``exact_into_packed`` compiled for the
+    row solvers' types.
 
     The row solvers pass only float64 C-contiguous arrays (A and τ checked by
     :func:`checked_problem` or by :meth:`Allocator.solve_into`, the bounds, weights and
@@ -228,6 +231,7 @@ def row_kernels() -> tuple[Callable[..., int], Callable[..., int], Callable[...,
         compiled_for(_k.exact_into, m2, v, v, v, v, v, v, True, 0, v),
         compiled_for(_k.interval_into, m2, v, v, v, v, v, True, v),
         compiled_for(_k.inputs_ok, m2, v, 1.0),
+        compiled_for(_k.exact_into_packed, m2, v, m2, v, True, 0, v),
     )
 
 
@@ -325,9 +329,14 @@ class Allocator:
         self._c: FloatArray = np.empty(0)
         self._weighted = False
         self._previous: FloatArray | None = None
-        self._exact_into, self._interval_into, self._inputs_ok = row_kernels()
+        (
+            self._exact_into,
+            self._interval_into,
+            self._inputs_ok,
+            self._exact_into_packed,
+        ) = row_kernels()
 
-    _KERNEL_FIELDS = ("_exact_into", "_interval_into", "_inputs_ok")
+    _KERNEL_FIELDS = ("_exact_into", "_interval_into", "_inputs_ok", "_exact_into_packed")
 
     def __getstate__(self) -> dict[str, Any]:
         """The state without the compiled kernels' entry points (they do not pickle)."""
@@ -338,7 +347,12 @@ class Allocator:
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        self._exact_into, self._interval_into, self._inputs_ok = row_kernels()
+        (
+            self._exact_into,
+            self._interval_into,
+            self._inputs_ok,
+            self._exact_into_packed,
+        ) = row_kernels()
 
     # --- construction helpers ----------------------------------------------------------------
 
