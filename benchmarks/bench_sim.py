@@ -22,6 +22,9 @@ Compare ratios within one run: other processes on a shared machine move absolute
 The repeats go round robin over the combinations (repeat r of all before repeat r + 1 of any),
 so that a slow spell of a shared machine lands on every row rather than on one.
 
+It ends with the cost of Pinocchio's calls of one step alone, the part of the step that no
+glue can remove.
+
 Run: ``python benchmarks/bench_sim.py`` (full table, 10 s, 5 repeats), ``--quick`` for a smoke
 run (1 repeat).
 """
@@ -116,6 +119,28 @@ def breakdown(sim: Simulation, res: SimResult, samples: int, repeats: int) -> di
     }
 
 
+def pinocchio_floor(sim: Simulation, res: SimResult, repeats: int) -> float:
+    """The Pinocchio calls of one computed-torque step alone [µs per step]: four ``aba``, the
+    joint Jacobians and placements of the structure matrix, and the controller's ``rnea``,
+    on the run's recorded states, in a loop that does nothing else (what no glue can remove)."""
+    model = sim.robot.model
+    d_geo, d_ctl, d_plant = model.createData(), model.createData(), model.createData()
+    states = list(zip(res.q[:-1], res.v[:-1], res.tau_applied[:-1], strict=True))
+    aba, jacobians, rnea = pin.aba, pin.computeJointJacobians, pin.rnea
+
+    def calls() -> None:
+        for q, v, tau in states:
+            jacobians(model, d_geo, q)
+            d_geo.oMi.tolist()
+            rnea(model, d_ctl, q, v, v)
+            aba(model, d_plant, q, v, tau)
+            aba(model, d_plant, q, v, tau)
+            aba(model, d_plant, q, v, tau)
+            aba(model, d_plant, q, v, tau)
+
+    return _per_call(calls, len(states), repeats)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Parse the arguments, run every combination, print the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -173,6 +198,11 @@ def main(argv: list[str] | None = None) -> None:
             flush=True,
         )
     print("times in us per step; RTF = simulated time / wall time (> 1: faster than real time)")
+    key = ("computed_torque", "active-set")
+    print(
+        f"Pinocchio's calls of one computed-torque step alone (4 aba, joint Jacobians and "
+        f"placements, rnea): {pinocchio_floor(sims[key], last[key], repeats):.1f} us per step"
+    )
 
 
 if __name__ == "__main__":

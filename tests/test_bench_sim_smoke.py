@@ -21,7 +21,11 @@ def test_bench_sim_runs_and_prints_the_table() -> None:
     header = next(i for i, line in enumerate(lines) if line.startswith("controller"))
     for word in ("allocator", "us/step", "RTF", "dynamics", "geometry", "alloc", "bookkeep"):
         assert word in lines[header]
-    rows = [line.split() for line in lines[header + 2 :] if line.split()[:1] != ["times"]]
+    end = next(i for i, line in enumerate(lines) if line.startswith("times in us"))
+    rows = [line.split() for line in lines[header + 2 : end]]
     combos = {(r[0], r[1]) for r in rows}
     assert ("lyapunov", "osqp") in combos and ("pd_gravity", "interval") in combos
     assert len(combos) == 15  # 5 controllers x (osqp, interval, active-set)
+    floor = lines[end + 1]
+    assert floor.startswith("Pinocchio's calls of one computed-torque step alone")
+    assert float(floor.split(": ")[1].split()[0]) > 0.0
