@@ -37,7 +37,6 @@ import sys
 import time
 from collections.abc import Callable
 
-import numpy as np
 import pinocchio as pin
 
 import cdrr_pin
@@ -85,8 +84,7 @@ def breakdown(sim: Simulation, res: SimResult, samples: int, repeats: int) -> di
     ts = list(res.t[:k])
     mats = [geo.structure_matrix(model, data, q) for q in qs]
     aba = pin.aba
-    out = np.empty((robot.nv, robot.ncables))
-    structure = geo.structure_writer(model, data, out)
+    structure = geo.structure_writer(model, data)[0]
     torque, solve_into = sim.controller.torque, sim.allocator.solve_into
     rec = AllocationRecord(k, robot.ncables)
 

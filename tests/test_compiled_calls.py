@@ -18,7 +18,7 @@ import cdrr_pin
 from cdrr_pin._jit import compiled_for
 from cdrr_pin.allocation import AllocationRecord, make_allocator
 from cdrr_pin.allocation import _kernels as _k
-from cdrr_pin.errors import ShapeError
+from cdrr_pin.errors import InvalidArgument
 from cdrr_pin.sim._kernels import applied_into, finish_into, stage_into
 
 
@@ -79,32 +79,48 @@ def test_compiled_applied_torque_on_a_strided_tension_view() -> None:
 def test_structure_writer_equals_structure_into(fixture, request) -> None:  # type: ignore[no-untyped-def]
     robot = request.getfixturevalue(fixture)
     geo, model = robot.cable_geometry, robot.model
-    out = np.empty((robot.nv, robot.ncables))
-    write = geo.structure_writer(model, model.createData(), out)
+    write, out = geo.structure_writer(model, model.createData())
+    assert out.shape == (robot.nv, robot.ncables) and out.dtype == np.float64
+    assert out.flags.c_contiguous
     data = model.createData()
     ref = np.empty_like(out)
     for q, _, _ in _problems(robot, 30, 11):
         assert write(q) is out
         geo.structure_into(model, data, q, ref)
         assert out.tobytes() == ref.tobytes()
+    # q as the loop's callers may hold it: a strided row and integers (Pinocchio converts)
+    q_strided = np.repeat(robot.lower_limits * 0.3, 2)[::2]
+    geo.structure_into(model, data, np.ascontiguousarray(q_strided), ref)
+    assert write(q_strided).tobytes() == ref.tobytes()
 
 
-@pytest.mark.parametrize(
-    "bad",
-    [
-        np.empty((4, 3)),  # transposed
-        np.empty((3, 4), order="F"),
-        np.empty((3, 8))[:, ::2],  # strided
-        np.empty((3, 4), dtype=np.float32),
-        np.empty((3, 4), dtype=np.int64),
-        [[0.0] * 4] * 3,
-    ],
-    ids=["shape", "fortran", "strided", "float32", "int", "list"],
-)
-def test_structure_writer_refuses_an_array_it_cannot_fill(paper_robot, bad) -> None:  # type: ignore[no-untyped-def]
+def test_each_structure_writer_has_its_own_array(paper_robot) -> None:  # type: ignore[no-untyped-def]
     geo, model = paper_robot.cable_geometry, paper_robot.model
-    with pytest.raises(ShapeError, match=r"'out' must have shape a C-contiguous float64 array"):
-        geo.structure_writer(model, model.createData(), bad)
+    data = model.createData()
+    (w1, out1), (w2, out2) = geo.structure_writer(model, data), geo.structure_writer(model, data)
+    assert not np.shares_memory(out1, out2)
+    q1, q2 = paper_robot.lower_limits * 0.2, paper_robot.upper_limits * 0.2
+    w1(q1)
+    a1 = out1.copy()
+    w2(q2)
+    assert out1.tobytes() == a1.tobytes()  # the second writer did not touch the first's
+    assert not np.array_equal(out2, out1)
+
+
+def test_a_record_keeps_its_array(paper_robot) -> None:  # type: ignore[no-untyped-def]
+    """The kernels write into the record's own array: it cannot be replaced, and a record
+    made read-only is refused, not written."""
+    record = AllocationRecord(3, 4)
+    with pytest.raises(AttributeError):
+        record.data = np.asfortranarray(record.data)  # type: ignore[misc]
+    with pytest.raises(AttributeError):
+        record.m = 8  # type: ignore[misc]
+    alloc = make_allocator("active-set", *paper_robot.tension_bounds)
+    _, A, tau = next(_problems(paper_robot, 1, 2))
+    record.data.setflags(write=False)
+    with pytest.raises(InvalidArgument, match="read-only AllocationRecord"):
+        alloc.solve_into(A, tau, record, 1)
+    assert np.isnan(record.data).all()
 
 
 @pytest.mark.parametrize("name", ["active-set", "interval", "dykstra"])

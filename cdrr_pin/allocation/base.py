@@ -495,15 +495,16 @@ class Allocator:
             and A.dtype is _F64
             and tau.dtype is _F64
             and A.ndim == 2
-            and A.shape[1] == m == record.m
+            and A.shape[1] == m == record._m
             and tau.ndim == 1
             and tau.shape[0] == A.shape[0]
-            and 0 <= k < record.data.shape[0]
+            and 0 <= k < record._data.shape[0]
             and A.flags.c_contiguous
             and tau.flags.c_contiguous
+            and record._data.flags.writeable
             and self._inputs_ok(A, tau, MAX_STRUCTURE)
         ):
-            row = record.data[k]
+            row = record._data[k]
             self._solve_row(A, tau, row)
             self._previous = row[:m]
             if self.strict:
@@ -514,6 +515,8 @@ class Allocator:
                 f"solve_into writes into an AllocationRecord, got {type(record).__name__}"
             )
         record.check_row(k)
+        if not record.data.flags.writeable:
+            raise InvalidArgument("solve_into cannot write into a read-only AllocationRecord")
         if not self._row_solver:
             alloc = self.solve(A, tau)
             record.write(k, alloc)

@@ -57,15 +57,28 @@ class AllocationRecord:
         m: Number of cables.
     """
 
-    __slots__ = ("data", "m")
+    __slots__ = ("_data", "_m")
 
     def __init__(self, rows: int, m: int) -> None:
         if isinstance(rows, bool) or not isinstance(rows, int | np.integer) or rows < 0:
             raise InvalidArgument(f"rows must be an integer >= 0, got {rows!r}")
         if isinstance(m, bool) or not isinstance(m, int | np.integer) or m < 1:
             raise InvalidArgument(f"m (number of cables) must be an integer >= 1, got {m!r}")
-        self.m = int(m)
-        self.data: FloatArray = np.full((int(rows), self.m + _k.EVIDENCE), np.nan)
+        # Both fixed for the record's life (read-only properties): the allocators' compiled
+        # kernels write into rows of this array, so it must stay the float64 C-contiguous
+        # (K, m + EVIDENCE) array made here.
+        self._m = int(m)
+        self._data: FloatArray = np.full((int(rows), self._m + _k.EVIDENCE), np.nan)
+
+    @property
+    def data(self) -> FloatArray:
+        """The record's array (K, m + EVIDENCE): m tensions, then the evidence columns."""
+        return self._data
+
+    @property
+    def m(self) -> int:
+        """Number of cables."""
+        return self._m
 
     def __len__(self) -> int:
         return int(self.data.shape[0])

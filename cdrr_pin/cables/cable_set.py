@@ -40,7 +40,7 @@ from cdrr_pin._jit import compiled_for
 from cdrr_pin._toml import read_toml
 from cdrr_pin._types import FloatArray
 from cdrr_pin.cables._kernels import structure_into as _structure_into
-from cdrr_pin.errors import CableSetError, FrameNotFound, ShapeError, TensionBoundsError
+from cdrr_pin.errors import CableSetError, FrameNotFound, TensionBoundsError
 
 DEFAULT_F_MIN = 1.0  # [N] a cable must stay taut
 DEFAULT_F_MAX = 150.0  # [N] what a rehabilitation motor can give
@@ -403,39 +403,31 @@ class CableGeometry:
         return self._write(_structure_into, model, data, q, out)
 
     def structure_writer(
-        self, model: pin.Model, data: pin.Data, out: FloatArray
-    ) -> Callable[[FloatArray], FloatArray]:
-        """:meth:`structure_into` bound to ``model``, ``data`` and ``out``: ``write(q)``.
+        self, model: pin.Model, data: pin.Data
+    ) -> tuple[Callable[[FloatArray], FloatArray], FloatArray]:
+        """:meth:`structure_into` bound to ``model``, ``data`` and an array of its own.
 
-        For a loop that writes A(q) into the same array at every step (the simulation loop):
-        ``out`` is checked once, here, and the kernel is then called without numba's per-call
-        type dispatch (:func:`cdrr_pin._jit.compiled_for`), about 0.4 µs less per call. The
-        same kernel as :meth:`structure_into`, so the same bits. ``q`` is not validated.
-
-        Raises:
-            ShapeError: ``out`` is not a C-contiguous float64 array of shape (nv, m).
+        Returns ``(write, out)``: ``write(q)`` writes A(q) (nv×m) into ``out`` and returns it,
+        for a loop that evaluates A at every step (the simulation loop). ``out`` belongs to
+        the writer (float64, C-contiguous, made here), so the kernel is called without numba's
+        per-call type dispatch (:func:`cdrr_pin._jit.compiled_for`), about 0.4 µs less per
+        call; read it, do not replace or resize it. The same kernel as :meth:`structure_into`,
+        so the same bits. ``q`` is not validated; ``write`` runs Pinocchio's kinematics in
+        ``data``, as :meth:`structure_into` does.
         """
-        shape = (model.nv, self._m)
-        if not (
-            type(out) is np.ndarray
-            and out.dtype == np.float64
-            and out.flags.c_contiguous
-            and out.shape == shape
-        ):
-            raise ShapeError(
-                "out", f"a C-contiguous float64 array {shape}", getattr(out, "shape", type(out))
-            )
-        # the argument types of the kernel's calls: Pinocchio's Jacobian and placements as
-        # Pinocchio returns them (typed on real ones), and the arrays of this geometry
-        jac = pin.computeJointJacobians(model, data, pin.neutral(model))
-        hs = tuple(map(_HOMOGENEOUS, self._pick(data.oMi.tolist())))
+        out = np.empty((model.nv, self._m))
+        # the kernel's argument types: Pinocchio's Jacobian and placements as Pinocchio returns
+        # them (typed on real ones, in a data of their own), and this geometry's arrays
+        scratch = model.createData()
+        jac = pin.computeJointJacobians(model, scratch, pin.neutral(model))
+        hs = tuple(map(_HOMOGENEOUS, self._pick(scratch.oMi.tolist())))
         kernel = compiled_for(_structure_into, self._q, hs, jac, self.support, out)
         write = self._write
 
         def write_structure(q: FloatArray) -> FloatArray:
             return write(kernel, model, data, q, out)
 
-        return write_structure
+        return write_structure, out
 
     def _write(
         self,

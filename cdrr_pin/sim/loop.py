@@ -226,18 +226,17 @@ class Simulation:
         record = AllocationRecord(k_all, m)
         tensions = record.tensions  # a view of the record's tension columns
         tau_rec: list[FloatArray] = []
-        a_mat = np.empty((n, m))  # A(q_k), overwritten every step
 
         torque = self.controller.torque
         solve_into = _solve_into(self.allocator)
+        structure, a_mat = geo.structure_writer(geo_model, geo_data)  # q -> A(q) in a_mat
         # the loop owns every array it passes to this kernel (see compiled_for)
         applied_into = compiled_for(_applied_into, a_mat, tensions, 0, omega_all, True, app_rec)
-        structure = geo.structure_writer(geo_model, geo_data, a_mat)  # q -> A(q) in a_mat
         torque_at: TorqueAt | None = None
         f_held = np.empty(m)  # F_k (+ Ω_k), held over the step with cable_update="stage"
         if self.cable_update == "stage":
             # A(q_s) into its own array, overwritten at every stage
-            stage_structure = geo.structure_writer(geo_model, geo_data, np.empty((n, m)))
+            stage_structure = geo.structure_writer(geo_model, geo_data)[0]
 
             def stage_torque(qs: FloatArray) -> FloatArray:
                 return stage_structure(qs).dot(f_held)
