@@ -329,14 +329,19 @@ class Allocator:
         self._c: FloatArray = np.empty(0)
         self._weighted = False
         self._previous: FloatArray | None = None
-        (
-            self._exact_into,
-            self._interval_into,
-            self._inputs_ok,
-            self._exact_into_packed,
-        ) = row_kernels()
+        self._bind_kernels()
 
+    _exact_into: Callable[..., int]
+    _interval_into: Callable[..., int]
+    _inputs_ok: Callable[..., bool]
+    _exact_into_packed: Callable[..., int]
     _KERNEL_FIELDS = ("_exact_into", "_interval_into", "_inputs_ok", "_exact_into_packed")
+    """Entry points of :func:`row_kernels`, in its order (set per instance, not pickled)."""
+
+    def _bind_kernels(self) -> None:
+        """The compiled kernels' entry points as attributes (see :func:`row_kernels`)."""
+        for name, fn in zip(self._KERNEL_FIELDS, row_kernels(), strict=True):
+            setattr(self, name, fn)
 
     def __getstate__(self) -> dict[str, Any]:
         """The state without the compiled kernels' entry points (they do not pickle)."""
@@ -347,12 +352,7 @@ class Allocator:
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        (
-            self._exact_into,
-            self._interval_into,
-            self._inputs_ok,
-            self._exact_into_packed,
-        ) = row_kernels()
+        self._bind_kernels()
 
     # --- construction helpers ----------------------------------------------------------------
 
