@@ -313,15 +313,10 @@ def _sign_and_normalise(xi: np.ndarray) -> None:
 
 
 @kernel
-def null_vector(A: np.ndarray, xi: np.ndarray) -> bool:
-    """Unit null vector ξ of an n×(n+1) A (Σξ ≥ 0, Eq. 13) into ``xi``; False when A is
-    rank-deficient. 3×4: the signed minors; otherwise the last column of Q in Aᵀ = QR."""
-    n, m = A.shape
-    if n == 3 and m == 4:
-        return _null_vector_3x4(A, xi)
-    V = np.empty((m, n))
-    beta = np.empty(n)
-    R = np.empty((n, n))
+def _qr_null(A: np.ndarray, V: np.ndarray, beta: np.ndarray, R: np.ndarray, xi: np.ndarray) -> bool:
+    """Aᵀ = QR (Householder, into V, beta, R) and ξ = Q e_m, signed (Σξ ≥ 0) and of unit norm;
+    False when A is rank-deficient (an n×(n+1) A: ξ spans its null space)."""
+    m = A.shape[1]
     if not _householder(A, V, beta, R):
         return False
     for j in range(m):
@@ -330,6 +325,16 @@ def null_vector(A: np.ndarray, xi: np.ndarray) -> bool:
     _apply_q(V, beta, xi)
     _sign_and_normalise(xi)
     return True
+
+
+@kernel
+def null_vector(A: np.ndarray, xi: np.ndarray) -> bool:
+    """Unit null vector ξ of an n×(n+1) A (Σξ ≥ 0, Eq. 13) into ``xi``; False when A is
+    rank-deficient. 3×4: the signed minors; otherwise the last column of Q in Aᵀ = QR."""
+    n, m = A.shape
+    if n == 3 and m == 4:
+        return _null_vector_3x4(A, xi)
+    return _qr_null(A, np.empty((m, n)), np.empty(n), np.empty((n, n)), xi)
 
 
 @kernel
@@ -380,13 +385,8 @@ def null_and_particular(A: np.ndarray, tau: np.ndarray, xi: np.ndarray, fp: np.n
     V = np.empty((m, n))
     beta = np.empty(n)
     R = np.empty((n, n))
-    if not _householder(A, V, beta, R):
+    if not _qr_null(A, V, beta, R, xi):
         return False
-    for j in range(m):
-        xi[j] = 0.0
-    xi[m - 1] = 1.0
-    _apply_q(V, beta, xi)
-    _sign_and_normalise(xi)
     # Rᵀ y = τ (forward substitution), F_p = Q [y; 0]
     for i in range(n):
         s = tau[i]
