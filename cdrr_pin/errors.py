@@ -14,6 +14,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdrr_pin import _error_messages as _msg
+
 
 def _rebuild(cls: type[CdrrError], args: tuple[object, ...], state: dict[str, object]) -> CdrrError:
     err = cls.__new__(cls, *args)
@@ -155,15 +157,7 @@ class CableSetError(CdrrError, ValueError):
         if key is None and index is not None:
             key = f"cable[{index}]" + (f".{field}" if field else "")
         self.key = key
-        where = self.source
-        if key is not None:
-            where += f": key {key!r}" + (f" (cable {cable!r})" if cable is not None else "")
-        else:
-            if cable is not None:
-                where += f": cable {cable!r}"
-            if field is not None:
-                where += f", field {field!r}"
-        super().__init__(f"{where}: {problem}")
+        super().__init__(f"{_msg.cable_set_where(self.source, cable, field, key)}: {problem}")
 
 
 # --- allocation ------------------------------------------------------------------------------
@@ -187,9 +181,7 @@ class InfeasibleTorque(AllocationError):
         self.tensions = _frozen(tensions)
         self.residual = float(residual)
         super().__init__(
-            f"no tensions within the bounds give tau={self.tau.tolist()} N·m; the closest "
-            f"bounded tensions {self.tensions.tolist()} N miss it by {self.residual:.3g} N·m. "
-            "Widen the bounds or change the command."
+            _msg.infeasible_torque(self.tau.tolist(), self.tensions.tolist(), self.residual)
         )
 
     @property
@@ -238,25 +230,9 @@ class UnstableTimeStep(SimulationError, ValueError):
         self.dt_max = float(dt_max)
         self.spectral_radius = float(spectral_radius)
         self.controller = controller
-        rho = self.spectral_radius
-        shown = f"{rho:.4f}" if abs(rho - 1.0) > 5e-5 else f"{rho:.8f}"
-        head = (
-            f"time step dt = {self.dt:g} s with {controller}: the sampled closed loop (plant "
-            f"and controller, linearised) has spectral radius {shown}"
+        super().__init__(
+            _msg.unstable_time_step(self.dt, self.dt_max, self.spectral_radius, controller)
         )
-        if self.dt_max > 0.0:
-            limit = f"{self.dt_max:.3g} s"
-            tail = (
-                f" (largest stable step {limit}): unstable, use dt < {limit}, or lower the "
-                "controller's gains (the fastest pole of M^-1 K_D sets the limit: a smaller "
-                "K_D, K_P, or a boundary layer's phi rho^2 / beta_min, raises it)"
-            )
-        else:
-            tail = (
-                ": unstable at every time step (the continuous-time closed loop has a pole "
-                "with a real part >= 0); change the controller's gains, not the step"
-            )
-        super().__init__(head + tail)
 
 
 class UnresolvedMode(SimulationError, ValueError):
@@ -306,14 +282,18 @@ class SimulationDiverged(SimulationError):
         super().__init__(message)
 
 
-class ScenarioError(CdrrError, ValueError):
-    """A scenario or sweep file is invalid; the message names the key and the expected value."""
+class _KeyedFileError(CdrrError, ValueError):
+    """An input file with a value at fault: ``source``, the dotted ``key`` and the ``problem``."""
 
     def __init__(self, source: object, key: str, problem: str) -> None:
         self.source = str(source)
         self.key = key
         self.problem = problem
         super().__init__(f"{self.source}: key {key!r}: {problem}")
+
+
+class ScenarioError(_KeyedFileError):
+    """A scenario or sweep file is invalid; the message names the key and the expected value."""
 
 
 class OutputError(CdrrError, OSError):
@@ -333,10 +313,7 @@ class MissingExtra(CdrrError, ImportError):
         self.module = module
         self.extra = extra
         self.purpose = purpose
-        super().__init__(
-            f"{purpose} needs the optional package {module!r}, which is not installed: "
-            f"pip install 'cdrr-pin[{extra}]'"
-        )
+        super().__init__(_msg.missing_extra(module, extra, purpose))
 
 
 # --- robustness: sizes, joints, saved results, workers, whole-scenario checks ----------------
@@ -355,13 +332,7 @@ class UnsupportedJoint(CdrrError, ValueError):
         self.kind = kind
         self.nq = nq
         self.nv = nv
-        super().__init__(
-            f"{self.source}: joint {joint!r} ({kind}) has {nq} configuration and {nv} velocity "
-            "variables; cdrr-pin plans and integrates joint angles as plain vectors, so every "
-            "joint must have nq = nv (revolute or prismatic with limits): make it a revolute "
-            "joint with <limit lower=... upper=...>, or lock it (load_robot(..., joints=[...]) "
-            "keeps only the joints you name)"
-        )
+        super().__init__(_msg.unsupported_joint(self.source, joint, kind, nq, nv))
 
 
 class SizeError(InvalidArgument):
@@ -382,10 +353,7 @@ class WorkerDied(CdrrError, RuntimeError):
         self.pid = pid
         self.returncode = returncode
         self.task = task
-        super().__init__(
-            f"worker process {pid} ended (exit code {returncode}) while running {task}; "
-            "was it killed, or out of memory?"
-        )
+        super().__init__(_msg.worker_died(pid, returncode, task))
 
 
 class ClusterLost(CdrrError, RuntimeError):
@@ -428,11 +396,7 @@ class TooFewCables(InvalidArgument):
     def __init__(self, n: int, m: int) -> None:
         self.n = n
         self.m = m
-        super().__init__(
-            f"A has {n} rows (joints) and {m} columns (cables): cables only pull, so at least "
-            f"{n + 1} cables are needed for {n} joints and the capacity margin needs m >= n; "
-            "add cables or remove joints"
-        )
+        super().__init__(_msg.too_few_cables(n, m))
 
 
 class EmptyGrid(InvalidArgument):
@@ -448,14 +412,8 @@ class AnchorBoxError(InvalidArgument):
         super().__init__(f"anchor box {box}: {problem}")
 
 
-class DesignError(CdrrError, ValueError):
+class DesignError(_KeyedFileError):
     """A design file is invalid; the message names the file and the key."""
-
-    def __init__(self, source: object, key: str, problem: str) -> None:
-        self.source = str(source)
-        self.key = key
-        self.problem = problem
-        super().__init__(f"{self.source}: key {key!r}: {problem}")
 
 
 # --- patients and therapy (issue 23) ----------------------------------------------------------
