@@ -74,8 +74,8 @@ class SweepProgress(RunProgress):
         """Count one stored record."""
         key = f"#{self._next}"
         self._next += 1
-        if key not in self.durations:  # more records than announced: count them anyway
-            self.durations[key] = 0.0
+        if key not in self.sizes:  # more records than announced: count them anyway
+            self.sizes[key] = 0.0
             self.fractions[key] = 0.0
         self.finish(key, failed=record.get("status") != "ok")
 
