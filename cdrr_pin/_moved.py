@@ -49,6 +49,20 @@ MOVED_NAMES: dict[str, dict[str, str]] = {
         "interruptible": "cdrr_pin._interrupts.interruptible (interrupts are not the "
         "executors' concern)",
     },
+    "cdrr_pin.sim.stability": {
+        name: f"cdrr_pin.sim.elastic_modes.{name} (the elastic plant's own modes)"
+        for name in (
+            "STEPS_PER_PERIOD",
+            "PlantModes",
+            "elastic_modes",
+            "tension_loop_radius",
+            "check_elastic",
+        )
+    },
+    "cdrr_pin.optimal.study": {
+        "optimal_trajectory": "cdrr_pin.scenario.motion.optimal_trajectory",
+        "scenario_path": "cdrr_pin.scenario.motion.hand_path",
+    },
     "cdrr_pin.scenario.config": {
         name: f"cdrr_pin.paper.scenario.{name}"
         for name in ("PAPER_SCENARIO", "load_paper_scenario", "paper_scenario_path")
@@ -59,6 +73,8 @@ MOVED_NAMES: dict[str, dict[str, str]] = {
 MOVED_METHODS: dict[str, str] = {
     "cdrr_pin.model.robot.CableRobot.to_mjcf": "cdrr_pin.model.mjcf.write_mjcf(robot, path, "
     "timestep) (MJCF writing is a function of the robot, not a method that imports it back)",
+    "cdrr_pin.cables.cable_set.CableSet.build_geometry": "cdrr_pin.cables.geometry."
+    "CableGeometry(cables, model) (the geometry reads the set; the set does not import it back)",
 }
 """Old method (module.Class.method) → where it is now."""
 

@@ -1,10 +1,14 @@
 """No import cycles between the modules of cdrr_pin.
 
 The graph is read from the source (the AST), not by importing: an edge A → B for every
-module-level ``import B`` / ``from B import x`` in A (inside ``if``/``try`` blocks too, but not
-inside functions or classes, and not under ``if TYPE_CHECKING:``). ``from P import x`` with
-``P.x`` a module is an edge to ``P.x``. Importing ``P.x`` also runs ``P/__init__.py``; that
-implicit step is not an edge (every submodule would otherwise form a cycle with its package).
+``import B`` / ``from B import x`` in A. Two graphs are checked: the module-level one (inside
+``if``/``try`` blocks too, but not inside functions or classes, and not under
+``if TYPE_CHECKING:``: the imports that run when A is imported), and the whole one, which also
+counts the imports deferred into a function and those under ``if TYPE_CHECKING:``. A cycle that
+only a deferred import closes still ties two modules into one concept. ``from P import x``
+with ``P.x`` a module is an edge to ``P.x``. Importing ``P.x`` also runs ``P/__init__.py``;
+that implicit step is not an edge (every submodule would otherwise form a cycle with its
+package).
 """
 
 from __future__ import annotations
@@ -51,14 +55,20 @@ def _module_level_imports(body: list[ast.stmt]) -> list[ast.Import | ast.ImportF
     return found
 
 
-def import_graph() -> dict[str, set[str]]:
-    """Module → the cdrr_pin modules it imports at module level."""
+def _all_imports(tree: ast.Module) -> list[ast.Import | ast.ImportFrom]:
+    """Every import statement of a module: module level, in functions, under TYPE_CHECKING."""
+    return [node for node in ast.walk(tree) if isinstance(node, ast.Import | ast.ImportFrom)]
+
+
+def import_graph(deferred: bool = False) -> dict[str, set[str]]:
+    """Module → the cdrr_pin modules it imports at module level (``deferred``: anywhere)."""
     modules = _modules()
     graph: dict[str, set[str]] = {name: set() for name in modules}
     for name, path in modules.items():
         is_package = path.name == "__init__.py"
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-        for node in _module_level_imports(tree.body):
+        found = _all_imports(tree) if deferred else _module_level_imports(tree.body)
+        for node in found:
             if isinstance(node, ast.Import):
                 targets = [alias.name for alias in node.names]
             else:
@@ -125,8 +135,27 @@ def test_the_graph_sees_known_edges() -> None:
     assert "cdrr_pin.model" in graph["cdrr_pin"]  # from cdrr_pin.model import ...
 
 
+def test_the_whole_graph_sees_deferred_and_type_checking_imports() -> None:
+    module_level, whole = import_graph(), import_graph(deferred=True)
+    # cdrr_pin.sim.stability imports Controller only under TYPE_CHECKING
+    assert "cdrr_pin.control" not in module_level["cdrr_pin.sim.stability"]
+    assert "cdrr_pin.control" in whole["cdrr_pin.sim.stability"]
+    # cdrr_pin.scenario.runner imports the executor inside a function
+    assert "cdrr_pin.executor" not in module_level["cdrr_pin.scenario.runner"]
+    assert "cdrr_pin.executor" in whole["cdrr_pin.scenario.runner"]
+    for name, edges in module_level.items():
+        assert edges <= whole[name], name
+
+
 def test_no_import_cycles_in_cdrr_pin() -> None:
     found = cycles(import_graph())
     assert not found, "import cycles (module-level imports): " + "; ".join(
         " <-> ".join(c) for c in found
+    )
+
+
+def test_no_import_cycles_through_deferred_or_type_checking_imports() -> None:
+    found = cycles(import_graph(deferred=True))
+    assert not found, "import cycles (counting imports in functions and under TYPE_CHECKING): " + (
+        "; ".join(" <-> ".join(c) for c in found)
     )

@@ -25,13 +25,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from cdrr_pin._checks import check_tension_bounds
 from cdrr_pin._io import file_sha256
+from cdrr_pin._moved import moved_method
 from cdrr_pin._toml import read_toml
 from cdrr_pin._types import FloatArray
-from cdrr_pin.cables.geometry import CableGeometry
 from cdrr_pin.errors import CableSetError, TensionBoundsError
 from cdrr_pin.schema.cables import MAX_COORDINATE as MAX_COORDINATE  # re-exported
 from cdrr_pin.schema.cables import MAX_TENSION as MAX_TENSION  # re-exported
@@ -40,8 +39,9 @@ from cdrr_pin.schema.decode import decode
 
 DEFAULT_F_MIN = 1.0  # [N] a cable must stay taut
 DEFAULT_F_MAX = 150.0  # [N] what a rehabilitation motor can give
-#: Whether :class:`CableGeometry` computes routed cables (via points): it does, with the
-#: polyline model of :mod:`cdrr_pin.cables.geometry` (tests read this flag).
+#: Whether :class:`~cdrr_pin.cables.geometry.CableGeometry` computes routed cables (via
+#: points): it does, with the polyline model of :mod:`cdrr_pin.cables.geometry` (tests read
+#: this flag).
 ROUTED_GEOMETRY = True
 
 
@@ -148,6 +148,8 @@ class CableSet:
             seen.add(c.name)
         object.__setattr__(self, "_names", tuple(c.name for c in self.cables))
 
+    build_geometry = moved_method("cdrr_pin.cables.cable_set.CableSet.build_geometry")
+
     def __len__(self) -> int:
         return len(self.cables)
 
@@ -173,15 +175,6 @@ class CableSet:
     def anchors(self) -> FloatArray:
         """Anchor points E_i in the world frame (m×3) [m]."""
         return np.array([c.anchor for c in self.cables])
-
-    def build_geometry(self, model: pin.Model) -> CableGeometry:
-        """Resolve the frames in ``model`` and precompute everything the fast path needs.
-
-        Raises:
-            FrameNotFound: A cable names a frame the model lacks (the message lists them).
-            CableSetError: A cable has zero length at the model's neutral configuration.
-        """
-        return CableGeometry(self, model)
 
     @staticmethod
     def from_mapping(

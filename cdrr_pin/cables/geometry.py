@@ -50,7 +50,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from operator import itemgetter
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -59,11 +59,9 @@ from cdrr_pin._jit import compiled_for
 from cdrr_pin._types import FloatArray
 from cdrr_pin.cables._kernels import cables_into as _cables_into
 from cdrr_pin.cables._kernels import derivative_into as _derivative_into
+from cdrr_pin.cables.cable_set import CableSet
 from cdrr_pin.errors import CableSetError, FrameNotFound, NonFiniteError
 from cdrr_pin.schema.cables import WORLD
-
-if TYPE_CHECKING:
-    from cdrr_pin.cables.cable_set import CableSet
 
 #: The frame name of a via point fixed to the base (world) frame: its offset is in the world.
 WORLD_FRAME = WORLD

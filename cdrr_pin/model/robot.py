@@ -146,7 +146,11 @@ class CableRobot:
         self.hand_frame = hand_frame
         self._hand_id = model.getFrameId(hand_frame)
         self.cables = cables
-        self._geometry = None if cables is None else cables.build_geometry(model)
+        self._geometry: CableGeometry | None = None
+        if cables is not None:  # deferred: the kernels' module loads numba
+            from cdrr_pin.cables.geometry import CableGeometry
+
+            self._geometry = CableGeometry(cables, model)
         #: Pose of the model's root frame in the world, as :func:`load_robot` placed it
         #: (position [m], roll-pitch-yaw [rad]); the kinematics already include it.
         self.base_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)

@@ -16,15 +16,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
+from cdrr_pin._moved import moved_getattr
 from cdrr_pin._types import FloatArray
 from cdrr_pin.model.robot import CableRobot
-from cdrr_pin.planning import JointTrajectory, OcpWeights, optimise
+from cdrr_pin.planning import JointTrajectory, OcpWeights
 from cdrr_pin.planning.optimise_result import OptimalMotion
 from cdrr_pin.scenario.config import Scenario
+from cdrr_pin.scenario.motion import plan_and_optimise
 
 SAMPLE_DT = 1e-3
 """Sampling step of the comparison's integrals [s]."""
@@ -143,60 +144,6 @@ class Comparison:
         return "\n".join(lines)
 
 
-def scenario_path(s: Scenario, robot: CableRobot, q0: FloatArray) -> Any:
-    """The hand path the scenario plans (:func:`cdrr_pin.scenario.motion.hand_path`); with
-    ``path = "optimal"``, the reference of its ``[trajectory.optimal]``."""
-    from cdrr_pin.scenario.motion import hand_path
-
-    return hand_path(s, robot, q0)
-
-
-def optimal_trajectory(s: Scenario, robot: CableRobot, dt: float) -> JointTrajectory:
-    """The reference of a scenario with ``path = "optimal"``, sampled every ``dt`` [s].
-
-    Raises:
-        MissingExtra: The [ocp] extra is missing.
-        OptimisationFailed: The request of ``[trajectory.optimal]`` failed (the message names
-            the violated constraints).
-    """
-    o = s.trajectory.optimal
-    weights = OcpWeights(tension=o.tension_weight, rate=o.rate_weight, path=o.path_weight)
-    motion = _optimise(s, robot, o.intervals, weights, o.min_margin, o.end_at_rest)[1]
-    return motion.trajectory(dt)
-
-
-def _optimise(
-    s: Scenario,
-    robot: CableRobot,
-    intervals: int | None,
-    weights: OcpWeights | None,
-    min_margin: float | None,
-    end_at_rest: bool = True,
-) -> tuple[JointTrajectory, OptimalMotion]:
-    """(the JLA plan of the scenario's path, the motion optimised between its end points)."""
-    from cdrr_pin.planning import plan
-    from cdrr_pin.scenario.runner import initial_configuration
-
-    q0 = initial_configuration(s, robot)
-    path = scenario_path(s, robot, q0)
-    t = s.trajectory
-    jla = plan(robot, path, q0, s.duration, s.simulation.dt, params=t.planner, jla=t.jla)
-    n_int = max(2, round(10 * s.duration)) if intervals is None else intervals
-    motion = optimise(
-        robot,
-        s.duration,
-        jla.hand[-1],
-        q0,
-        intervals=n_int,
-        reference=path,
-        weights=weights,
-        min_margin=min_margin,
-        end_at_rest=end_at_rest,
-        initial=jla,
-    )
-    return jla, motion
-
-
 def compare(
     s: Scenario,
     robot: CableRobot,
@@ -220,7 +167,7 @@ def compare(
     """
     from cdrr_pin.scenario.runner import case_metrics, simulate
 
-    jla, motion = _optimise(s, robot, intervals, weights, min_margin)
+    jla, motion = plan_and_optimise(s, robot, intervals, weights, min_margin)
     optimal = motion.trajectory(s.simulation.dt)
     out = Comparison(
         scenario=s.name,
@@ -243,3 +190,6 @@ def compare(
             result = simulate(s, spec, robot=robot, trajectory=traj)
             out.tracking[label] = case_metrics(s, result)
     return out
+
+
+__getattr__ = moved_getattr(__name__)

@@ -9,7 +9,10 @@ The path is named by ``trajectory.path`` (or, for an optimal motion, by
   (:func:`~cdrr_pin.planning.cross_body_reach_path`);
 - ``"waypoints"``: ``[trajectory.waypoints]`` (:mod:`cdrr_pin.planning.waypoints`).
 
-Every one is planned by the same JLA planner (:func:`~cdrr_pin.planning.plan`).
+Every one is planned by the same JLA planner (:func:`~cdrr_pin.planning.plan`). With
+``path = "optimal"`` the reference is that plan's end point reached by the optimiser
+(:func:`~cdrr_pin.planning.optimise`, the ``[ocp]`` extra) from q0, the plan as its warm start
+and the named path as the reference of its path term (:func:`plan_and_optimise`).
 """
 
 from __future__ import annotations
@@ -21,8 +24,16 @@ import numpy as np
 from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import InvalidArgument, ScenarioError
 from cdrr_pin.model.robot import CableRobot
-from cdrr_pin.planning import HandPath, JointTrajectory, cross_body_reach_path, paper_hand_path
+from cdrr_pin.planning import (
+    HandPath,
+    JointTrajectory,
+    OcpWeights,
+    cross_body_reach_path,
+    optimise,
+    paper_hand_path,
+)
 from cdrr_pin.planning import plan as plan_path
+from cdrr_pin.planning.optimise_result import OptimalMotion
 from cdrr_pin.planning.waypoints import joint_waypoint_path, waypoint_hand_path
 from cdrr_pin.schema.scenario import Scenario
 
@@ -102,8 +113,62 @@ def build_trajectory(s: Scenario, robot: CableRobot, dt: float | None = None) ->
     t = s.trajectory
     step = s.simulation.dt if dt is None else dt
     if t.path == "optimal":  # [trajectory.optimal]: cdrr_pin.planning.optimise, the [ocp] extra
-        from cdrr_pin.optimal.study import optimal_trajectory
-
         return optimal_trajectory(s, robot, step)
     path = hand_path(s, robot, q0)
     return plan_path(robot, path, q0, s.duration, step, params=t.planner, jla=t.jla)
+
+
+def plan_and_optimise(
+    s: Scenario,
+    robot: CableRobot,
+    intervals: int | None,
+    weights: OcpWeights | None,
+    min_margin: float | None,
+    end_at_rest: bool = True,
+) -> tuple[JointTrajectory, OptimalMotion]:
+    """(the JLA plan of the scenario's path, the motion optimised between its end points).
+
+    Args:
+        s: The scenario (robot, q0, path, duration, planner).
+        robot: Its robot.
+        intervals: Knot intervals of the optimiser (None: 10 per second of the scenario).
+        weights: Cost weights (None: :class:`~cdrr_pin.planning.OcpWeights`' defaults).
+        min_margin: Optional capacity margin constraint [N·m].
+        end_at_rest: Whether the optimised motion ends with zero velocity.
+
+    Raises:
+        MissingExtra: The [ocp] extra is missing.
+        OptimisationFailed: The optimiser found no motion that meets every constraint.
+    """
+    q0 = initial_configuration(s, robot)
+    path = hand_path(s, robot, q0)
+    t = s.trajectory
+    jla = plan_path(robot, path, q0, s.duration, s.simulation.dt, params=t.planner, jla=t.jla)
+    n_int = max(2, round(10 * s.duration)) if intervals is None else intervals
+    motion = optimise(
+        robot,
+        s.duration,
+        jla.hand[-1],
+        q0,
+        intervals=n_int,
+        reference=path,
+        weights=weights,
+        min_margin=min_margin,
+        end_at_rest=end_at_rest,
+        initial=jla,
+    )
+    return jla, motion
+
+
+def optimal_trajectory(s: Scenario, robot: CableRobot, dt: float) -> JointTrajectory:
+    """The reference of a scenario with ``path = "optimal"``, sampled every ``dt`` [s].
+
+    Raises:
+        MissingExtra: The [ocp] extra is missing.
+        OptimisationFailed: The request of ``[trajectory.optimal]`` failed (the message names
+            the violated constraints).
+    """
+    o = s.trajectory.optimal
+    weights = OcpWeights(tension=o.tension_weight, rate=o.rate_weight, path=o.path_weight)
+    motion = plan_and_optimise(s, robot, o.intervals, weights, o.min_margin, o.end_at_rest)[1]
+    return motion.trajectory(dt)

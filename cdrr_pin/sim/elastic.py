@@ -48,6 +48,7 @@ from cdrr_pin._types import FloatArray
 from cdrr_pin.cables.spring import rest_lengths
 from cdrr_pin.errors import CableSetError, InvalidArgument
 from cdrr_pin.sim import _kernels as kern
+from cdrr_pin.sim.elastic_modes import check_elastic
 from cdrr_pin.sim.integrators import rk4_coefficients
 from cdrr_pin.sim.plant import Plant, PlantRun, RunSpec, state_records
 from cdrr_pin.sim.rates import whole_steps
@@ -197,10 +198,9 @@ class ElasticPlant(Plant):
     def check(self, dt: float, q0: FloatArray, mode: str) -> None:
         """Refuse (``"raise"``) or warn about a plant step that cannot resolve the plant's
         fastest cable or winch mode, and a tension loop its period makes unstable
-        (:func:`cdrr_pin.sim.stability.check_elastic`)."""
-        from cdrr_pin.sim.stability import check_elastic
-
-        check_elastic(self, dt, q0, mode)
+        (:func:`cdrr_pin.sim.elastic_modes.check_elastic`)."""
+        period = self.loop.every(dt) * dt if self.driven else None
+        check_elastic(self.plants()[0], self.params, dt, q0, mode, period)
 
     def bind(self, run: RunSpec) -> PlantRun:
         robot = self.plants()[0]

@@ -128,7 +128,8 @@ class MujocoPlant(Plant):
 
     def check(self, dt: float, q0: FloatArray, mode: str) -> None:
         """With elastic cables, the elastic plant's check of its cable modes (locked winches:
-        :func:`cdrr_pin.sim.stability.check_elastic`); rigid cables have no modes of their own.
+        :func:`cdrr_pin.sim.elastic_modes.check_elastic`); rigid cables have no modes of their
+        own.
 
         Raises:
             UnresolvedMode: ``dt`` [s] cannot resolve the fastest cable mode about ``q0``.
@@ -136,9 +137,10 @@ class MujocoPlant(Plant):
         if self.cables != "elastic":
             return
         from cdrr_pin.sim.elastic import ElasticPlant
-        from cdrr_pin.sim.stability import check_elastic
+        from cdrr_pin.sim.elastic_modes import check_elastic
 
-        check_elastic(ElasticPlant(self.schedule, "locked"), dt, q0, mode)
+        locked = ElasticPlant(self.schedule, "locked")
+        check_elastic(locked.plants()[0], locked.params, dt, q0, mode)
 
     @property
     def models(self) -> list[Any]:
