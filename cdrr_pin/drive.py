@@ -29,10 +29,12 @@ callback's) abandons the executor and is re-raised, under either policy.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from typing import Any, Literal, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 from cdrr_pin.errors import InvalidArgument
-from cdrr_pin.executor import Executor
+
+if TYPE_CHECKING:  # the executors' module (subprocess, asyncio) is imported by whoever makes one
+    from cdrr_pin.executor import Executor
 
 K = TypeVar("K")
 

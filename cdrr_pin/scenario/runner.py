@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
+from cdrr_pin.drive import drive
 from cdrr_pin.model.robot import CableRobot
 from cdrr_pin.planning import JointTrajectory
 from cdrr_pin.progress import RunProgress
@@ -304,7 +305,8 @@ def run_tasks(
     :class:`RuntimeWarning`. The .npz
     of a task with ``save`` is written atomically into ``out_dir`` (as ``KEY.npz``) by this
     process when ``out_dir`` is given, so a Dask cluster needs no shared file system.
-    An interruption (KeyboardInterrupt) stops the workers at once and is re-raised.
+    An interruption (KeyboardInterrupt) stops the workers at once and is re-raised
+    (:func:`cdrr_pin.drive.drive`'s ``"abandon"`` policy).
     """
     from cdrr_pin.executor import LocalExecutor
 
@@ -333,44 +335,36 @@ def run_tasks(
         else executor
     )
     results: dict[str, CaseResult] = {}
-    try:
-        handles = {
-            ex.submit(
-                _run_job,
-                _Job(
-                    t,
-                    duration,
-                    keep_results,
-                    plans.get(plan_key(t.scenario, t.scenario.case(t.case))),
-                ),
-            ): t
-            for t in tasks
-        }
-        pending = set(handles)
-        while pending:
-            finished, pending = ex.wait(pending, timeout=0.2)
-            for key, frac in ex.drain():
-                if progress is not None:
-                    progress.update(key, frac)
-            for h in finished:
-                t = handles[h]
-                res = ex.result(h)
-                npz = None
-                if out_dir is not None and t.save and res.result is not None:
-                    npz = str(res.result.save(os.path.join(out_dir, f"{t.key}.npz")))
-                results[t.key] = CaseResult(
-                    res.name,
-                    res.spec,
-                    res.metrics,
-                    npz,
-                    res.wall_time,
-                    res.result if keep_results else None,
-                )
-                if progress is not None:
-                    progress.finish(t.key)
-    except BaseException:
-        ex.abandon()
-        raise
+
+    def store(t: Task, res: CaseResult) -> None:
+        npz = None
+        if out_dir is not None and t.save and res.result is not None:
+            npz = str(res.result.save(os.path.join(out_dir, f"{t.key}.npz")))
+        results[t.key] = CaseResult(
+            res.name,
+            res.spec,
+            res.metrics,
+            npz,
+            res.wall_time,
+            res.result if keep_results else None,
+        )
+        if progress is not None:
+            progress.finish(t.key)
+
+    def show(item: tuple[str, float]) -> None:  # (key, fraction) from _run_job's worker
+        if progress is not None:
+            progress.update(*item)
+
+    jobs = ((_run_job, _Job(t, duration, keep_results, plans.get(_plan_of(t))), t) for t in tasks)
+    try:  # all submitted at once: the workers never wait for this process to store a result
+        drive(
+            ex,
+            jobs,
+            store,
+            in_flight=max(len(tasks), 1),
+            on_progress=show,
+            interrupt="abandon",
+        )
     finally:
         if own:
             ex.close()
