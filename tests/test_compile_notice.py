@@ -52,3 +52,27 @@ def test_an_allocator_binds_only_the_kernels_it_uses(paper_robot) -> None:
     again = pickle.loads(pickle.dumps(alloc))  # the entry points do not travel; they rebind
     assert "_interval_into" not in vars(again)
     np.testing.assert_array_equal(again.solve(A, tau).tensions, first.tensions)
+
+
+@pytest.mark.parametrize(
+    ("name", "options", "bound"),
+    [
+        ("active-set", {}, {"_inputs_ok", "_exact_into_packed"}),
+        ("active-set", {"max_rate": 1e3, "dt": 1e-3}, {"_inputs_ok", "_exact_into"}),
+        ("interval", {}, {"_inputs_ok", "_interval_into", "_exact_into"}),
+        ("osqp", {}, {"_inputs_ok", "_interval_into", "_exact_into"}),
+    ],
+)
+def test_warm_up_binds_the_kernels_the_allocator_may_call(paper_robot, name, options, bound):
+    """warm_up compiles the row kernels a run of this allocator may call (fallbacks included)
+    and no other: the exact method's packed entry point only for a fixed box."""
+    from cdrr_pin import paper
+    from cdrr_pin.allocation import make_allocator
+    from cdrr_pin.control import make_controller
+    from cdrr_pin.sim.loop import warm_up
+
+    alloc = make_allocator(name, *paper_robot.tension_bounds, **options)
+    controller = make_controller("pd_gravity", paper_robot)
+    warm_up(controller, alloc, paper_robot, paper.PHI0)
+    fields = {"_exact_into", "_exact_into_packed", "_interval_into", "_inputs_ok"}
+    assert fields & set(vars(alloc)) == bound

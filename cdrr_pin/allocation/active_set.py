@@ -73,6 +73,15 @@ class ActiveSetAllocator(Allocator):
         self._warm = False
         self._nu[:] = 0.0
 
+    def _packed(self) -> bool:
+        """Whether weights, reference and box stay fixed from call to call (no rate limit, no
+        ``"previous"`` reference): then one (4, m) array holds them (``exact_into_packed``)."""
+        return self._rate_step is None and self._reference_mode != "previous"
+
+    def row_kernels(self) -> tuple[str, ...]:
+        """The row check and the one exact kernel this allocator's box calls for."""
+        return ("_inputs_ok", "_exact_into_packed" if self._packed() else "_exact_into")
+
     def _on_configure(self, m: int) -> None:
         self._nu = np.zeros(0)
         self._warm = False
@@ -84,7 +93,7 @@ class ActiveSetAllocator(Allocator):
             nu = self._nu = np.zeros(A.shape[0])
             self._warm = False
         warm = self._warm and self.warm_start
-        if self._rate_step is None and self._reference_mode != "previous":
+        if self._packed():
             # weights, reference and box fixed since _configure: one (4, m) array
             code = self._exact_into_packed(A, tau, self._problem, nu, warm, _OPTIMAL, row)
         else:  # the box narrowed by the rate limit, or the previous tensions as reference

@@ -189,6 +189,13 @@ class Allocator:
     _KERNEL_FIELDS = ("_exact_into", "_interval_into", "_inputs_ok", "_exact_into_packed")
     """Entry points of :func:`row_kernel`, bound on first use (per instance, not pickled)."""
 
+    def row_kernels(self) -> tuple[str, ...]:
+        """The :data:`_KERNEL_FIELDS` this allocator's solves may bind, fallbacks included:
+        :func:`cdrr_pin.sim.loop.warm_up` compiles these (and only these) before a run, so that
+        no step compiles and a pool's workers load them from the cache. The base class's
+        row check only; allocators with compiled row solvers add theirs."""
+        return ("_inputs_ok",) if self._row_solver else ()
+
     def __getstate__(self) -> dict[str, Any]:
         """The state without the compiled kernels' entry points (they do not pickle)."""
         state = self.__dict__.copy()

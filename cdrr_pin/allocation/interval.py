@@ -56,6 +56,10 @@ class LambdaIntervalAllocator(Allocator):
     name = "interval"
     _row_solver = True
 
+    def row_kernels(self) -> tuple[str, ...]:
+        """The row check, the interval kernel and its exact fallback."""
+        return ("_inputs_ok", "_interval_into", "_exact_into")
+
     def _on_configure(self, m: int) -> None:
         self._nu = np.zeros(0)
 

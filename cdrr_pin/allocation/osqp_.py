@@ -174,6 +174,11 @@ class OsqpAllocator(Allocator):
 
     _row_solver = True
 
+    def row_kernels(self) -> tuple[str, ...]:
+        """The row check, the interval method and the exact method (the fallbacks of an
+        answer that is not certified)."""
+        return ("_inputs_ok", "_interval_into", "_exact_into")
+
     def _run(
         self, A: FloatArray, tau: FloatArray
     ) -> tuple[bool, int, Any, FloatArray, FloatArray, FloatArray, FloatArray]:

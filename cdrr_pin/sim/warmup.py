@@ -47,11 +47,16 @@ def warm_up(
     # the reference as a planner gives it (read-only rows): numba compiles per array type
     ref = np.array([q0, zeros, zeros])
     ref.setflags(write=False)
-    for name in getattr(allocator, "_KERNEL_FIELDS", ()):  # the fallbacks too: a step may
-        getattr(allocator, name)  # need them, and a pool's workers then load them from the cache
+    # the row kernels this allocator may call, fallbacks too: a step may need them, and a
+    # pool's workers then load them from the cache (only these: each costs seconds to compile)
+    kernels = getattr(allocator, "row_kernels", None)
+    for name in kernels() if kernels is not None else getattr(allocator, "_KERNEL_FIELDS", ()):
+        getattr(allocator, name)
     try:
         tau = controller.torque(0.0, q0, v0, ref[0], ref[1], ref[2])
-        record = AllocationRecord(1, m)
+        # two rows: the tensions are then a strided view, the loop's array type (numba
+        # compiles per type; a one-row view is C-contiguous, a type the loop never passes)
+        record = AllocationRecord(2, m)
         _solve_into(allocator)(a_mat, np.asarray(tau, dtype=np.float64), record, 0)
     finally:
         controller.reset()
