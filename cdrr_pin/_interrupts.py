@@ -8,6 +8,12 @@ callback did not finish. Inside :func:`interruptible` a signal that arrives whil
 thread holds numba's compiler lock is therefore not raised there: it is noted, and raised as
 soon as the outermost compilation releases the lock (at most one kernel's compilation later,
 with numba's cache complete). Everywhere else it is raised at once, as before.
+
+:func:`signals_held` holds SIGINT and SIGTERM back for a few file renames that must finish
+together, and delivers them after. It works at the level of Python's handlers, not of the
+thread's signal mask: a signal sent to the process is taken by any thread that does not block
+it (numpy's BLAS threads, Dask's, tqdm's), so blocking it in the main thread alone does not
+hold it.
 """
 
 from __future__ import annotations
@@ -81,3 +87,32 @@ def interruptible() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous_term)
         signal.signal(signal.SIGINT, previous_int)
         event.unregister(_LOCK_EVENT, listener)
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """Inside the block, SIGINT and SIGTERM are noted instead of acted on; on leaving it, the
+    handlers in place before are restored and a noted signal is raised again, so it acts
+    then (a KeyboardInterrupt, or the process's default end on SIGTERM). Main thread only
+    (elsewhere the block runs unprotected: Python's handlers run in the main thread); a
+    signal the process ignores stays ignored."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    noted: list[int] = []
+
+    def note(signum: int, frame: FrameType | None) -> None:
+        noted.append(signum)
+
+    previous: dict[signal.Signals, Any] = {}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        old = signal.getsignal(sig)
+        if old is not signal.SIG_IGN:
+            previous[sig] = signal.signal(sig, note)
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+        for signum in dict.fromkeys(noted):  # each once, in the order they came
+            signal.raise_signal(signum)

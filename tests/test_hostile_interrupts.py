@@ -206,3 +206,51 @@ def test_sigterm_stops_run_like_ctrl_c(tmp_path):
     assert proc.returncode == 130 and "cdrr-pin run: interrupted" in err, err
     if isinstance(pids, list):
         no_worker_survives(pids)
+
+
+def _other_thread_running():
+    """A thread that does not block signals (as numpy's BLAS threads and Dask's do not)."""
+    import threading
+
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait, daemon=True)
+    t.start()
+    return stop, t
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signals_held_delivers_a_signal_after_the_block_even_with_other_threads(sig):
+    """The signal acts only when the block ends, with another thread running (a signal mask
+    of the main thread let it through in the middle of reproduce's renames: test_reproduce)."""
+    from cdrr_pin._interrupts import interruptible, signals_held
+
+    stop, t = _other_thread_running()
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    reached = []
+    try:
+        with interruptible():  # SIGTERM as Ctrl-C, as the CLI runs it
+            with pytest.raises(KeyboardInterrupt):
+                with signals_held():
+                    os.kill(os.getpid(), sig)
+                    for _ in range(1000):  # many bytecodes: where an unheld signal acts
+                        sum(range(100))
+                    reached.append("end of block")
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        stop.set()
+        t.join()
+    assert reached == ["end of block"]
+
+
+def test_signals_held_keeps_an_ignored_sigint_ignored():
+    from cdrr_pin._interrupts import signals_held
+
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with signals_held():
+            os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):
+            sum(range(100))
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, previous)

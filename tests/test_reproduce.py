@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
 
@@ -167,6 +169,47 @@ def test_interrupted_run_leaves_no_partial_files(tmp_path, short_scenario, monke
     for npz in tmp_path.glob("*.npz"):  # whatever is there is complete
         assert SimResult.load(npz).t.size > 0
     json.loads((tmp_path / "metrics.json").read_text())
+
+
+def test_a_ctrl_c_between_the_renames_leaves_one_whole_run(tmp_path, short_scenario, monkeypatch):
+    """A rerun into a folder holding an earlier run, interrupted after its first .npz rename:
+    the signal waits until every file of the new run and its manifest are in place."""
+    kwargs = dict(
+        sensitivity=False,
+        figures=False,
+        workers=2,
+        scenario=short_scenario,
+        log=lambda s: None,
+        show_progress=False,
+    )
+    rep.reproduce(tmp_path, duration=0.05, **kwargs)
+    old = {p.name: p.read_bytes() for p in tmp_path.glob("*.npz")}
+    real_replace = os.replace
+    moved: list[str] = []
+
+    def replace_then_interrupt(src, dst, *a, **k):
+        real_replace(src, dst, *a, **k)
+        dst = os.fspath(dst)
+        if os.path.dirname(dst) == str(tmp_path) and dst.endswith(".npz"):
+            moved.append(os.path.basename(dst))
+            if len(moved) == 1:  # the awkward moment: one file of the new run is in
+                os.kill(os.getpid(), signal.SIGINT)
+
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # even if inherited off
+    monkeypatch.setattr(os, "replace", replace_then_interrupt)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            rep.reproduce(tmp_path, duration=0.05, **kwargs)
+    finally:
+        monkeypatch.undo()
+        signal.signal(signal.SIGINT, previous)
+    assert sorted(moved) == sorted(old)  # the interrupt waited for every rename
+    manifest = json.loads((tmp_path / "run.json").read_text())
+    for name, entry in manifest["cases"].items():  # the manifest describes the files there
+        data = (tmp_path / entry["npz"]).read_bytes()
+        assert entry["sha256"] == hashlib.sha256(data).hexdigest(), name
+    assert set(manifest["cases"]) == set(json.loads((tmp_path / "metrics.json").read_text()))
+    assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".cdrr-pin-staging")]
 
 
 def test_run_command_on_a_user_scenario(tmp_path):

@@ -20,8 +20,6 @@ from cdrr_pin._io import (
     atomic_write_text,
     check_output_dir,
     remove_leftovers,
-    remove_staging,
-    staging_dir,
 )
 from cdrr_pin._lock import FolderLock
 from cdrr_pin.control import defaults
@@ -358,7 +356,7 @@ def reproduce(
     try:  # one run per folder: refuses another run's folder before anything runs
         definition = run_definition("reproduce", s.source, duration or s.duration, alloc_name)
         folder = RunFolder(out_dir, definition)
-        staging = staging_dir(out_dir)
+        staging = folder.stage()
     except BaseException:
         lock.release()
         raise
@@ -388,19 +386,15 @@ def reproduce(
                 }
             )
             metrics[name] = m
-        # Move the .npz files in (each rename is atomic), one per case, named after it.
+        # One staged .npz per case, named after it (the same run under a second name: a hard
+        # link if we can); moved in with tables.txt by folder.commit, signals held.
         for name in case_names:
-            src = staging / f"{s.resolved(s.case(name)).name}.npz"
-            dst = out_dir / f"{name}.npz"
-            if s.case(name).same_as:  # the same run under a second name: a hard link if we can
-                twin = staging / f"{name}.npz.twin"
+            if s.case(name).same_as:
+                src = staging / f"{s.resolved(s.case(name)).name}.npz"
                 try:
-                    os.link(src, twin)
+                    os.link(src, staging / f"{name}.npz")
                 except OSError:
-                    shutil.copyfile(src, twin)
-                os.replace(twin, dst)
-        for name in distinct:
-            os.replace(staging / f"{name}.npz", out_dir / f"{name}.npz")
+                    shutil.copyfile(src, staging / f"{name}.npz")
         tables = paper_tables(metrics)
         concl = conclusions(metrics)
         sens = None
@@ -409,7 +403,6 @@ def reproduce(
                 metrics, [(v, done[f"sensitivity_{i:02d}"].metrics) for i, v in enumerate(variants)]
             )
         meta = {"dt": s.simulation.dt, "wall_time": time.perf_counter() - started}
-        folder.record(metrics, meta)  # run.json and metrics.json, merged per case
         text = (
             tables
             + "\n\nConclusions as our run gives them:\n"
@@ -421,7 +414,8 @@ def reproduce(
             )
         if sens:
             text += "\n\n" + sens
-        atomic_write_text(out_dir / "tables.txt", text + "\n")
+        atomic_write_text(staging / "tables.txt", text + "\n")
+        folder.commit(metrics, meta, also=("tables.txt",))  # run.json, metrics.json, merged
         if figures:
             loaded = {
                 n: SimResult.load(out_dir / f"{n}.npz")
@@ -434,7 +428,7 @@ def reproduce(
             }
             make_figures(s, out_dir, loaded, log)
     finally:
-        remove_staging(staging)
+        folder.discard()
         lock.release()
     log("")
     log(text)

@@ -17,14 +17,13 @@ written by something else, or by a version of cdrr-pin before manifests) is refu
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import signal
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from cdrr_pin._interrupts import signals_held
 from cdrr_pin._io import file_sha256, remove_staging, staging_dir, write_json
 from cdrr_pin.errors import OutputError
 
@@ -52,20 +51,6 @@ def run_definition(
         "duration": float(duration),
         "allocator": str(allocator),
     }
-
-
-@contextlib.contextmanager
-def _signals_held() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM back (delivered on exit), so a few renames finish together."""
-    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
-        yield
-        return
-    held = {signal.SIGINT, signal.SIGTERM}
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 class RunFolder:
@@ -133,15 +118,29 @@ class RunFolder:
             self.staging = staging_dir(self.out)
         return self.staging
 
-    def commit(self, metrics: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+    def commit(
+        self,
+        metrics: Mapping[str, Mapping[str, Any]],
+        extra: Mapping[str, Any] | None = None,
+        also: Sequence[str] = (),
+    ) -> dict[str, Any]:
         """Move the staged ``.npz`` files in and :meth:`record` ``metrics`` (case -> metrics
-        with an ``npz`` file name or None); returns the folder's merged metrics."""
+        with an ``npz`` file name or None); returns the folder's merged metrics.
+
+        Args:
+            metrics: Case -> metrics; ``npz`` names the case's staged file.
+            extra: More keys for the manifest (see :meth:`record`).
+            also: Names of more staged files moved in with them (e.g. ``tables.txt``).
+
+        SIGINT and SIGTERM are held while the files are moved and the manifest written, so an
+        interruption leaves the folder either as it was or with all of this run's files.
+        """
         staged = self.stage()
         files = sorted({str(m["npz"]) for m in metrics.values() if m.get("npz")})
-        with _signals_held():
-            for npz in files:  # one file for a case and its same_as twins
-                os.replace(staged / npz, self.out / npz)
-            merged = self.record(metrics)
+        with signals_held():
+            for name in [*files, *also]:  # one file for a case and its same_as twins
+                os.replace(staged / name, self.out / name)
+            merged = self.record(metrics, extra)
         self.discard()
         return merged
 
