@@ -10,7 +10,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from cdrr_pin._types import FloatArray
-from cdrr_pin.control._params import positive_array, positive_float, to_json
+from cdrr_pin.control._params import positive_array, positive_float
 from cdrr_pin.control.base import Controller
 from cdrr_pin.control.interaction import OBSERVER_GAIN, InteractionObserver
 
@@ -134,13 +134,12 @@ class Admittance(Controller):
     def params(self) -> dict[str, object]:
         """``name``, ``mass`` [kg·m²], ``damping`` [N·m·s/rad], ``stiffness`` [N·m/rad],
         ``kp`` [1/s²], ``kd`` [1/s], ``observer_gain`` [1/s], ``dt`` [s]."""
-        return {
-            "name": self.name,
-            "mass": to_json(self.mass),
-            "damping": to_json(self.damping),
-            "stiffness": to_json(self.stiffness),
-            "kp": to_json(self.kp),
-            "kd": to_json(self.kd),
-            "observer_gain": self.observer.gain,
-            "dt": self.dt,
-        }
+        return self._named(
+            mass=self.mass,
+            damping=self.damping,
+            stiffness=self.stiffness,
+            kp=self.kp,
+            kd=self.kd,
+            observer_gain=self.observer.gain,
+            dt=self.dt,
+        )

@@ -10,7 +10,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from cdrr_pin._types import FloatArray
-from cdrr_pin.control._params import model_and_gains, positive_array, positive_float, to_json
+from cdrr_pin.control._params import model_and_gains, positive_array, positive_float
 from cdrr_pin.control.base import Controller
 from cdrr_pin.errors import ControlError
 
@@ -151,13 +151,12 @@ class AssistAsNeeded(Controller):
     def params(self) -> dict[str, object]:
         """``name``, ``kp``, ``kd``, ``forgetting``, ``gain``, ``period``, ``dt``,
         ``initial_support``."""
-        return {
-            "name": self.name,
-            "kp": to_json(self.kp),
-            "kd": to_json(self.kd),
-            "forgetting": self.forgetting,
-            "gain": to_json(self.gain),
-            "period": self.period,
-            "dt": self.dt,
-            "initial_support": self.initial_support,
-        }
+        return self._named(
+            kp=self.kp,
+            kd=self.kd,
+            forgetting=self.forgetting,
+            gain=self.gain,
+            period=self.period,
+            dt=self.dt,
+            initial_support=self.initial_support,
+        )

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 
+import numpy as np
+
 from cdrr_pin._types import FloatArray
 
 
@@ -22,9 +24,12 @@ class Controller(ABC):
     #: Short identifier used in records and by :func:`~cdrr_pin.control.make_controller`.
     name: str
 
-    @abstractmethod
-    def reset(self) -> None:
-        """Restore the initial internal state (boundary layer β(0), any memory)."""
+    def reset(self) -> None:  # noqa: B027 - a no-op for the controllers without state
+        """Restore the initial internal state (boundary layer β(0), any memory).
+
+        A controller without internal state (PD + gravity, computed torque, the Lyapunov law,
+        impedance, transparency) keeps this default, which does nothing.
+        """
 
     @abstractmethod
     def torque(
@@ -71,6 +76,14 @@ class Controller(ABC):
     @abstractmethod
     def params(self) -> dict[str, object]:
         """The controller's parameters, JSON-serialisable, for records (includes ``name``)."""
+
+    def _named(self, **values: object) -> dict[str, object]:
+        """``{"name": self.name, **values}`` with every array as a float (0-d) or a list of
+        floats: the JSON-serialisable record that :meth:`params` returns."""
+        out: dict[str, object] = {"name": self.name}
+        for key, value in values.items():
+            out[key] = value.tolist() if isinstance(value, np.ndarray) else value
+        return out
 
     def __repr__(self) -> str:
         inner = ", ".join(f"{k}={v!r}" for k, v in self.params().items() if k != "name")

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 
 from cdrr_pin._types import FloatArray
 from cdrr_pin.control._kernels import pd_feedback as _pd_feedback
-from cdrr_pin.control._params import model_and_gains, to_json
+from cdrr_pin.control._params import model_and_gains
 from cdrr_pin.control.base import Controller
 
 if TYPE_CHECKING:
@@ -43,9 +43,6 @@ class ComputedTorque(Controller):
             robot, kp, kd, kp_units="1/s²", kd_units="1/s"
         )
 
-    def reset(self) -> None:
-        """Nothing to reset: computed torque has no internal state."""
-
     def torque(
         self,
         t: float,
@@ -62,9 +59,4 @@ class ComputedTorque(Controller):
 
     def params(self) -> dict[str, object]:
         """``name``, ``kp`` [1/s²], ``kd`` [1/s] (acceleration units)."""
-        return {
-            "name": self.name,
-            "kp": to_json(self.kp),
-            "kd": to_json(self.kd),
-            "gain_units": "acceleration (kp [1/s^2], kd [1/s])",
-        }
+        return self._named(kp=self.kp, kd=self.kd, gain_units="acceleration (kp [1/s^2], kd [1/s])")

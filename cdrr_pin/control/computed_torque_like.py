@@ -7,7 +7,7 @@ from numpy.typing import ArrayLike
 
 from cdrr_pin._types import FloatArray
 from cdrr_pin.control._kernels import pd_feedback as _pd_feedback
-from cdrr_pin.control._params import check_joint_count, common_size, positive_array, to_json
+from cdrr_pin.control._params import check_joint_count, common_size, positive_array
 from cdrr_pin.control.base import Controller
 from cdrr_pin.control.compensation import IndependentJointCompensation
 from cdrr_pin.errors import ControlError
@@ -101,9 +101,8 @@ class ComputedTorqueLike(Controller):
 
     def params(self) -> dict[str, object]:
         """``name``, ``kp`` [N·m/rad], ``kd`` [N·m·s/rad], ``compensation`` (dict or None)."""
-        return {
-            "name": self.name,
-            "kp": to_json(self.kp),
-            "kd": to_json(self.kd),
-            "compensation": None if self.compensation is None else self.compensation.params(),
-        }
+        return self._named(
+            kp=self.kp,
+            kd=self.kd,
+            compensation=None if self.compensation is None else self.compensation.params(),
+        )

@@ -9,7 +9,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from cdrr_pin._types import FloatArray
-from cdrr_pin.control._params import positive_array, to_json
+from cdrr_pin.control._params import positive_array
 from cdrr_pin.control.base import Controller
 from cdrr_pin.errors import ControlError
 
@@ -73,9 +73,6 @@ class HandImpedance(Controller):
         self._hand = self._model.getFrameId(robot.hand_frame)
         self._eye = np.eye(n)
 
-    def reset(self) -> None:
-        """Nothing to reset: the impedance law has no internal state."""
-
     def _hand_and_jacobian(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """x(q) [m] and J(q) (3, n) [m/rad], world-aligned axes."""
         model, data = self._model, self._data
@@ -105,10 +102,9 @@ class HandImpedance(Controller):
     def params(self) -> dict[str, object]:
         """``name``, ``stiffness`` [N/m], ``damping`` [N·s/m], ``null_stiffness`` [N·m/rad],
         ``null_damping`` [N·m·s/rad]."""
-        return {
-            "name": self.name,
-            "stiffness": to_json(self.stiffness),
-            "damping": to_json(self.damping),
-            "null_stiffness": to_json(self.null_stiffness),
-            "null_damping": to_json(self.null_damping),
-        }
+        return self._named(
+            stiffness=self.stiffness,
+            damping=self.damping,
+            null_stiffness=self.null_stiffness,
+            null_damping=self.null_damping,
+        )

@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike
 from cdrr_pin._types import FloatArray
 from cdrr_pin.control._kernels import lyapunov_feedback as _lyapunov_feedback
 from cdrr_pin.control._kernels import shifted_acceleration as _shifted_acceleration
-from cdrr_pin.control._params import model_and_gains, positive_float, to_json
+from cdrr_pin.control._params import model_and_gains, positive_float
 from cdrr_pin.control.base import Controller
 
 if TYPE_CHECKING:
@@ -54,9 +54,6 @@ class LyapunovController(Controller):
         self._a_s = np.empty(self.kp.size)  # q̈_s, a buffer (Pinocchio copies its inputs)
         self._kp_shifted = self.kp - self.epsilon * self.kd  # K_P − ε K_D [N·m/rad]
 
-    def reset(self) -> None:
-        """Nothing to reset: the Lyapunov law has no internal state."""
-
     def torque(
         self,
         t: float,
@@ -75,9 +72,4 @@ class LyapunovController(Controller):
 
     def params(self) -> dict[str, object]:
         """``name``, ``kp`` [N·m/rad], ``kd`` [N·m·s/rad], ``epsilon`` [1/s]."""
-        return {
-            "name": self.name,
-            "kp": to_json(self.kp),
-            "kd": to_json(self.kd),
-            "epsilon": self.epsilon,
-        }
+        return self._named(kp=self.kp, kd=self.kd, epsilon=self.epsilon)

@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike
 
 from cdrr_pin._types import FloatArray
 from cdrr_pin.control._kernels import pd_feedback as _pd_feedback
-from cdrr_pin.control._params import model_and_gains, to_json
+from cdrr_pin.control._params import model_and_gains
 from cdrr_pin.control.base import Controller
 
 if TYPE_CHECKING:
@@ -39,9 +39,6 @@ class PDGravity(Controller):
     def __init__(self, robot: CableRobot, kp: ArrayLike, kd: ArrayLike) -> None:
         self.kp, self.kd, self._model, self._data = model_and_gains(robot, kp, kd)
 
-    def reset(self) -> None:
-        """Nothing to reset: PD + gravity has no internal state."""
-
     def torque(
         self,
         t: float,
@@ -57,4 +54,4 @@ class PDGravity(Controller):
 
     def params(self) -> dict[str, object]:
         """``name``, ``kp`` [N·m/rad], ``kd`` [N·m·s/rad]."""
-        return {"name": self.name, "kp": to_json(self.kp), "kd": to_json(self.kd)}
+        return self._named(kp=self.kp, kd=self.kd)

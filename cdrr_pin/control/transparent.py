@@ -9,7 +9,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from cdrr_pin._types import FloatArray
-from cdrr_pin.control._params import positive_array, positive_float, to_json
+from cdrr_pin.control._params import positive_array, positive_float
 from cdrr_pin.control.base import Controller
 
 if TYPE_CHECKING:
@@ -56,9 +56,6 @@ class Transparent(Controller):
         self._friction = bool(np.any(self.viscous) or np.any(self.coulomb))
         self._model, self._data = robot.model, robot.model.createData()
 
-    def reset(self) -> None:
-        """Nothing to reset: transparency has no internal state."""
-
     def torque(
         self,
         t: float,
@@ -76,9 +73,6 @@ class Transparent(Controller):
 
     def params(self) -> dict[str, object]:
         """``name``, ``viscous`` [N·m·s/rad], ``coulomb`` [N·m], ``coulomb_rate`` [rad/s]."""
-        return {
-            "name": self.name,
-            "viscous": to_json(self.viscous),
-            "coulomb": to_json(self.coulomb),
-            "coulomb_rate": self.coulomb_rate,
-        }
+        return self._named(
+            viscous=self.viscous, coulomb=self.coulomb, coulomb_rate=self.coulomb_rate
+        )
