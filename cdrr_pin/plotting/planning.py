@@ -11,7 +11,7 @@ import numpy as np
 
 from cdrr_pin.errors import OutputError
 from cdrr_pin.planning.joint_trajectory import JointTrajectory
-from cdrr_pin.plotting._io import save_figure
+from cdrr_pin.plotting._io import new_figure, save_figure
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -77,15 +77,11 @@ def plot_jla_comparison(
     Raises:
         OutputError: The directory does not exist or the file cannot be written.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     out = Path(path)
     if not out.parent.is_dir():
         raise OutputError(f"cannot write {out}: directory {out.parent} does not exist")
     n = paper_jla.q.shape[1]
-    fig = Figure(figsize=(3.6 * n, 6.4), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure(3.6 * n, 6.4)
     axes = fig.subplots(2, n, squeeze=False)
     _row(axes[0], "(a) paper's motion, Eq. 37", paper_jla, paper_free)
     _row(axes[1], "(b) cross-body reach", push_jla, push_free)

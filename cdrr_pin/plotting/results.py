@@ -8,13 +8,14 @@ and write a PNG atomically; matplotlib runs headless (Agg, no pyplot state).
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from cdrr_pin.plotting._io import save_figure
+from cdrr_pin._types import FloatArray
+from cdrr_pin.plotting._io import new_figure, save_figure
 from cdrr_pin.sim.result import SimResult
 
 MAX_POINTS = 4000
@@ -23,13 +24,9 @@ Windows = Sequence[tuple[float, float, str]]  # (start, end, label)
 _STYLES = ("-", "--", "-.", ":")
 
 
-def _figure(width: float, height: float) -> Any:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width, height), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
+def _to_mm(x: FloatArray) -> FloatArray:
+    """[m] → [mm]."""
+    return 1e3 * x
 
 
 def _stride(r: SimResult) -> slice:
@@ -40,6 +37,36 @@ def _shade(ax: Any, windows: Windows) -> None:
     colours = ("tab:orange", "tab:purple", "tab:green")
     for i, (a, b, label) in enumerate(windows):
         ax.axvspan(a, b, color=colours[i % len(colours)], alpha=0.15, lw=0, label=label)
+
+
+def _time_panel(
+    ax: Any,
+    results: Mapping[str, SimResult],
+    field: str,
+    column: int,
+    ylabel: str,
+    windows: Windows,
+    *,
+    scale: Callable[[FloatArray], FloatArray] | None = None,
+    lw: float = 1.1,
+) -> None:
+    """One panel against time t [s]: column ``column`` of the array ``field`` of every result,
+    in its line style (``scale``d, e.g. to degrees), over the shaded ``windows``."""
+    for (label, r), style in zip(results.items(), _STYLES):
+        s = _stride(r)
+        y = getattr(r, field)[s, column]
+        ax.plot(r.t[s], y if scale is None else scale(y), style, lw=lw, label=label)
+    _shade(ax, windows)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+
+
+def _finish(fig: Any, legend_ax: Any, title: str, path: str | os.PathLike[str]) -> Path:
+    """The legend on ``legend_ax``, the title, and the PNG written atomically."""
+    legend_ax.legend(fontsize=7)
+    fig.suptitle(title)
+    return save_figure(fig, path)
 
 
 def windows_of(result: SimResult) -> list[tuple[float, float, str]]:
@@ -71,7 +98,7 @@ def plot_joints(
     """Desired and actual joint angles [deg], one panel per joint."""
     first = next(iter(results.values()))
     n = first.q.shape[1]
-    fig = _figure(4.0 * n, 3.4)
+    fig = new_figure(4.0 * n, 3.4)
     axes = fig.subplots(1, n, squeeze=False)[0]
     for j, ax in enumerate(axes):
         s = _stride(first)
@@ -83,23 +110,15 @@ def plot_joints(
             alpha=0.35,
             label="desired",
         )
-        for (label, r), style in zip(results.items(), _STYLES):
-            s = _stride(r)
-            ax.plot(r.t[s], np.rad2deg(r.q[s, j]), style, lw=1.2, label=label)
-        _shade(ax, windows)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel(f"joint {j + 1} [deg]")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
-    fig.suptitle(title)
-    return save_figure(fig, path)
+        _time_panel(ax, results, "q", j, f"joint {j + 1} [deg]", windows, scale=np.rad2deg, lw=1.2)
+    return _finish(fig, axes[0], title, path)
 
 
 def plot_hand_path(
     results: Mapping[str, SimResult], path: str | os.PathLike[str], title: str
 ) -> Path:
     """3-D hand path: desired X_des(t) and actual hand positions [m]."""
-    fig = _figure(5.6, 5.0)
+    fig = new_figure(5.6, 5.0)
     ax = fig.add_subplot(projection="3d")
     first = next(iter(results.values()))
     s = _stride(first)
@@ -123,19 +142,11 @@ def plot_errors(
     windows: Windows = (),
 ) -> Path:
     """Hand tracking errors E_x, E_y, E_z [mm] against time."""
-    fig = _figure(12.0, 3.4)
+    fig = new_figure(12.0, 3.4)
     axes = fig.subplots(1, 3)
     for i, (ax, axis) in enumerate(zip(axes, "xyz")):
-        for (label, r), style in zip(results.items(), _STYLES):
-            s = _stride(r)
-            ax.plot(r.t[s], 1e3 * r.hand_error[s, i], style, lw=1.1, label=label)
-        _shade(ax, windows)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel(f"E_{axis} [mm]")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
-    fig.suptitle(title)
-    return save_figure(fig, path)
+        _time_panel(ax, results, "hand_error", i, f"E_{axis} [mm]", windows, scale=_to_mm)
+    return _finish(fig, axes[0], title, path)
 
 
 def _clip_startup(
@@ -175,20 +186,11 @@ def plot_forces(
     m = first.tensions.shape[1]
     cols = min(m, 4)
     rows = int(np.ceil(m / cols))
-    fig = _figure(3.3 * cols, 3.0 * rows)
+    fig = new_figure(3.3 * cols, 3.0 * rows)
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
     for i in range(m):
-        ax = axes[i]
-        for (label, r), style in zip(results.items(), _STYLES):
-            s = _stride(r)
-            ax.plot(r.t[s], r.tensions[s, i], style, lw=1.1, label=label)
-        _shade(ax, windows)
-        _clip_startup(ax, results, i)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel(f"F_{i + 1} [N]")
-        ax.grid(alpha=0.3)
+        _time_panel(axes[i], results, "tensions", i, f"F_{i + 1} [N]", windows)
+        _clip_startup(axes[i], results, i)
     for ax in axes[m:]:
         ax.set_visible(False)
-    axes[0].legend(fontsize=7)
-    fig.suptitle(title)
-    return save_figure(fig, path)
+    return _finish(fig, axes[0], title, path)

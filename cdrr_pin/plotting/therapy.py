@@ -6,7 +6,7 @@ import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from cdrr_pin.plotting._io import save_figure
+from cdrr_pin.plotting._io import new_figure, save_figure
 
 _PANELS = (
     ("mean_assistance", 1.0, "mean assistance ‖τ_r‖ [N·m]"),
@@ -26,11 +26,7 @@ def plot_session(
     Cases whose name ends in ``_tracking`` are dashed, the others solid; a case's colour is
     shared with the case of the same patient (the name up to its last ``_``).
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(13.0, 4.0), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure(13.0, 4.0)
     axes = fig.subplots(1, len(_PANELS))
     patients: list[str] = []
     for name in sessions:

@@ -50,7 +50,7 @@ from cdrr_pin.errors import CableSetError, InvalidArgument
 from cdrr_pin.sim import _kernels as kern
 from cdrr_pin.sim.elastic_modes import check_elastic
 from cdrr_pin.sim.integrators import rk4_coefficients
-from cdrr_pin.sim.plant import Plant, PlantRun, RunSpec, state_records
+from cdrr_pin.sim.plant import Plant, PlantRun, RunSpec, spring_records, state_records
 from cdrr_pin.sim.rates import whole_steps
 
 if TYPE_CHECKING:
@@ -316,19 +316,10 @@ class ElasticPlant(Plant):
             else:
                 np.add(f_rec[k], noise[k], out=out)
 
+        winches = (th_rec, thd_rec, tm_rec) if driven else None
+
         def records(kept: int) -> dict[str, FloatArray]:
-            out = {
-                "cable_tension": f_rec[:kept],
-                "cable_length": len_rec[:kept],
-                "rest_length": l0_rec[:kept],
-            }
-            if driven:
-                out.update(
-                    winch_angle=th_rec[:kept], winch_rate=thd_rec[:kept], motor_torque=tm_rec[:kept]
-                )
-            if patient_rec is not None:
-                out["patient_torque"] = patient_rec[:kept]
-            return out
+            return spring_records(kept, f_rec, len_rec, l0_rec, patient_rec, winches)
 
         return PlantRun(
             q_rec,

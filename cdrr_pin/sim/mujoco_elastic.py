@@ -32,7 +32,7 @@ import numpy as np
 from cdrr_pin._types import FloatArray
 from cdrr_pin.cables.spring import rest_lengths
 from cdrr_pin.model.mjcf import cable_ea
-from cdrr_pin.sim.plant import PlantRun, RunSpec, state_records
+from cdrr_pin.sim.plant import PlantRun, RunSpec, spring_records, state_records
 
 if TYPE_CHECKING:
     from cdrr_pin.model.robot import CableRobot
@@ -140,14 +140,8 @@ def bind_elastic(
             readings.add_tension_noise(k, out)
 
     def records(kept: int) -> dict[str, FloatArray]:
-        out = {
-            "cable_tension": tension_rec[:kept],
-            "cable_length": length_rec[:kept],
-            "rest_length": np.broadcast_to(rest, (kept, m)).copy(),
-        }
-        if patient_rec is not None:
-            out["patient_torque"] = patient_rec[:kept]
-        return out
+        rest_rec = np.broadcast_to(rest, (kept, m)).copy()  # locked winches: l₀ held
+        return spring_records(kept, tension_rec, length_rec, rest_rec, patient_rec)
 
     return PlantRun(
         q_rec,

@@ -145,6 +145,32 @@ def state_records(run: RunSpec, n: int) -> tuple[FloatArray, FloatArray, FloatAr
     return q_rec, v_rec, np.empty((k_all, n))
 
 
+def spring_records(
+    kept: int,
+    tension: FloatArray,
+    length: FloatArray,
+    rest: FloatArray,
+    patient: FloatArray | None,
+    winches: tuple[FloatArray, FloatArray, FloatArray] | None = None,
+) -> dict[str, FloatArray]:
+    """The records of a plant with elastic cables, samples 0..kept − 1, by the names of
+    ``SimResult``'s optional arrays: ``cable_tension`` [N], ``cable_length`` and
+    ``rest_length`` [m], with driven winches ``winch_angle`` [rad], ``winch_rate`` [rad/s] and
+    ``motor_torque`` [N·m] (``winches``, in that order), and with a patient
+    ``patient_torque`` [N·m]."""
+    out = {
+        "cable_tension": tension[:kept],
+        "cable_length": length[:kept],
+        "rest_length": rest[:kept],
+    }
+    if winches is not None:
+        angle, rate, motor = winches
+        out.update(winch_angle=angle[:kept], winch_rate=rate[:kept], motor_torque=motor[:kept])
+    if patient is not None:
+        out["patient_torque"] = patient[:kept]
+    return out
+
+
 class Plant(ABC):
     """A plant the loop drives (see the module docstring).
 
