@@ -11,6 +11,7 @@ from cdrr_pin.errors import PatientError
 
 
 def _bound(low: float, high: float, strict_low: bool) -> str:
+    """The range in words: ``"> 0"``, ``">= 0 and <= 1"``."""
     upper = f" and <= {high:g}" if high < math.inf else ""
     return f"{'>' if strict_low else '>='} {low:g}{upper}"
 
@@ -33,9 +34,7 @@ def per_joint(
         PatientError: Not numeric, wrong length, non-finite or out of range (the message names
             the parameter, its value and the range).
     """
-    bound = f"{'>' if strict_low else '>='} {low:g}" + (
-        f" and <= {high:g}" if high < math.inf else ""
-    )
+    bound = _bound(low, high, strict_low)
     expect = f"a finite number {bound} [{unit}] or a list of {n} of them (one per joint)"
     if isinstance(value, str | bytes | bool) or (
         isinstance(value, list | tuple) and any(isinstance(x, str | bytes | bool) for x in value)
@@ -72,9 +71,7 @@ def scalar(
     Raises:
         PatientError: Not a number, non-finite or out of range.
     """
-    bound = f"{'>' if strict_low else '>='} {low:g}" + (
-        f" and <= {high:g}" if high < math.inf else ""
-    )
+    bound = _bound(low, high, strict_low)
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise PatientError(name, value, f"must be a finite number {bound} [{unit}]")
     x = float(value)
