@@ -121,6 +121,21 @@ class OsqpAllocator(Allocator):
     def _options(self) -> dict[str, object]:
         return {"settings": dict(self.settings), "fallback": self.fallback}
 
+    def __getstate__(self) -> dict[str, Any]:
+        """The state without the osqp module and OSQP's solver (neither pickles): the copy
+        sets its problem up on its first solve, as a new allocator does."""
+        state = super().__getstate__()
+        state.pop("_osqp_module", None)
+        state.pop("_raw", None)
+        state.update(_solver=None, _n=-1, _fast=False)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        import osqp
+
+        super().__setstate__(state)
+        self._osqp_module = osqp
+
     def reset(self) -> None:
         """Forget the previous tensions and OSQP's warm start."""
         super().reset()

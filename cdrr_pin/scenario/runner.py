@@ -1,4 +1,9 @@
-"""Build a scenario's objects, check every case, and run them on an executor (in parallel)."""
+"""Check every case of a call, run them on an executor (in parallel), gather their results.
+
+Each case is prepared once (:mod:`cdrr_pin.scenario.prepare`) in this process and the worker
+runs the prepared case. The builders (``build_robot``, ``build_trajectory``, ...) are
+re-exported here for the callers that import them from the runner.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +12,8 @@ import os
 import time
 import warnings
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, cast
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -16,29 +21,20 @@ from cdrr_pin.drive import drive
 from cdrr_pin.model.robot import CableRobot
 from cdrr_pin.planning import JointTrajectory
 from cdrr_pin.progress import RunProgress
-from cdrr_pin.scenario.actuation import loop_options
-from cdrr_pin.scenario.build import (
-    build_allocator,
-    build_controller,
-    build_disturbance,
-    build_plant,
-    build_robot,
-    check_size,
-)
+from cdrr_pin.scenario.build import build_allocator as build_allocator
+from cdrr_pin.scenario.build import build_controller as build_controller
+from cdrr_pin.scenario.build import build_disturbance as build_disturbance
+from cdrr_pin.scenario.build import build_plant as build_plant
+from cdrr_pin.scenario.build import build_robot
+from cdrr_pin.scenario.build import check_size as check_size
 from cdrr_pin.scenario.config import CaseSpec, Scenario
-from cdrr_pin.scenario.motion import build_trajectory, initial_configuration
-from cdrr_pin.scenario.therapy import (
-    build_joint_torques,
-    build_reference,
-    session_meta,
-    session_metrics,
-)
-from cdrr_pin.sim import (
-    NoDisturbance,
-    SimResult,
-    Simulation,
-)
-from cdrr_pin.sim.loop import warm_up
+from cdrr_pin.scenario.motion import build_trajectory as build_trajectory
+from cdrr_pin.scenario.motion import initial_configuration as initial_configuration
+from cdrr_pin.scenario.prepare import Plans, PreparedCase, first_allocation, prepare, warm
+from cdrr_pin.scenario.therapy import build_joint_torques as build_joint_torques
+from cdrr_pin.scenario.therapy import build_reference as build_reference
+from cdrr_pin.scenario.therapy import session_metrics
+from cdrr_pin.sim import SimResult
 from cdrr_pin.sim.result import STATUS_NAMES
 
 if TYPE_CHECKING:
@@ -75,51 +71,25 @@ def simulate(
     robot: CableRobot | None = None,
     trajectory: JointTrajectory | None = None,
 ) -> SimResult:
-    """Run one case of a scenario and return its :class:`SimResult`."""
-    case = s.resolved(case)
-    robot = build_robot(s, case) if robot is None else robot
-    check_size(s, robot, duration)
-    traj = build_trajectory(s, robot) if trajectory is None else trajectory
-    reference = build_reference(s, traj)
-    sim = Simulation(
-        build_controller(s, case.controller, robot),
-        build_allocator(s, robot, allocator or case.allocator),
-        reference,
-        build_plant(s, robot, case.uncertainty),
-        build_disturbance(s) if case.disturbance else NoDisturbance(),
-        dt=s.simulation.dt,
-        integrator=s.simulation.integrator,
-        cable_update=s.simulation.cable_update,
-        q0=initial_configuration(s, robot),
-        joint_torques=build_joint_torques(
-            s, case, robot, reference, initial_configuration(s, robot)
-        ),
-        **loop_options(s, robot),
-    )
-    result = sim.run(duration=duration, progress=progress)
-    result.meta.update(
-        {
-            "scenario": s.name,
-            "case": case.name,
-            "controller_label": case.controller,
-            "uncertainty": case.uncertainty,
-            "disturbance_on": case.disturbance,
-        }
-    )
-    result.meta.update(session_meta(s, case))
-    return result
+    """Run one case of a scenario and return its :class:`SimResult` (:func:`prepare`, then
+    :meth:`PreparedCase.run`); ``robot`` and ``trajectory`` replace the scenario's robot and
+    plan when given."""
+    plans = None if trajectory is None else {plan_key(s, case): trajectory}
+    return prepare(s, case, allocator, duration, plans, robot=robot).run(progress)
 
 
-def case_metrics(s: Scenario, result: SimResult) -> dict[str, Any]:
+def case_metrics(s: Scenario, result: SimResult, robot: CableRobot | None = None) -> dict[str, Any]:
     """The scenario's metrics of a result (windows from ``[metrics]``); with a session or a
     patient, ``repetitions`` holds the metrics of each repetition
-    (:func:`cdrr_pin.patient.session.repetition_metrics`)."""
+    (:func:`cdrr_pin.patient.session.repetition_metrics`, on ``robot``, default the case's
+    robot built again)."""
     windows = s.metrics
     m: dict[str, Any] = dict(
         result.metrics(track_from=windows.track_from, tension_from=windows.tension_from)
     )
     if "repetitions" in result.meta:
-        m["repetitions"] = session_metrics(result, build_robot(s, s.case(result.meta["case"])))
+        robot = build_robot(s, s.case(result.meta["case"])) if robot is None else robot
+        m["repetitions"] = session_metrics(result, robot)
     m["us_per_step"] = float(result.meta.get("us_per_step", math.nan))
     m["allocator"] = str(result.meta.get("allocator"))
     m["status_counts"] = {
@@ -137,14 +107,15 @@ def plan_key(s: Scenario, case: CaseSpec | None = None) -> tuple[Any, ...]:
 def check_cases(
     checks: Iterable[tuple[str, Scenario, str, str | None]],
     duration: float | None = None,
-    plans: dict[tuple[Any, ...], JointTrajectory] | None = None,
+    plans: Plans | None = None,
 ) -> list[str]:
     """Check every case before the first one starts; report all the problems at once.
 
-    For each (label, scenario, case, allocator): the robot, the initial state, the size of the run,
-    the controller and the allocator are built, the reference is planned (once per scenario),
-    the loop's time-step check is run (the one :class:`~cdrr_pin.sim.Simulation` runs) and the
-    allocation at t = 0 (the controller's first torque at q0 with A(q0)) is solved. An
+    For each (label, scenario, case, allocator): the case is prepared (:func:`prepare`: the
+    robot, the initial state, the size of the run, the plant, the controller and the
+    allocator are built, the reference is planned once per plan key, the loop's time-step
+    check is run) and the allocation at t = 0 (the controller's first torque at q0 with
+    A(q0)) is solved (:func:`~cdrr_pin.scenario.prepare.first_allocation`). An
     allocation that raises (a strict allocator on an infeasible torque, a redundancy the
     allocator cannot handle) is a problem; one that is merely infeasible is not (the loop
     applies the least-wrench-error tensions and records the step as infeasible, as the
@@ -162,59 +133,40 @@ def check_cases(
     Raises:
         ScenarioCheckFailed: Any problem, all of them listed (case, what, what to change).
     """
+    return prepare_checked(checks, duration, plans)[1]
+
+
+def prepare_checked(
+    checks: Iterable[tuple[str, Scenario, str, str | None]],
+    duration: float | None = None,
+    plans: Plans | None = None,
+) -> tuple[list[PreparedCase], list[str]]:
+    """:func:`check_cases`, returning the prepared cases (in the order of ``checks``, named by
+    their labels) with the notes; the kernels of each are compiled in this process once
+    (:func:`~cdrr_pin.scenario.prepare.warm`), so that workers load them from numba's cache.
+
+    Raises:
+        ScenarioCheckFailed: As :func:`check_cases`.
+    """
     from cdrr_pin.errors import CdrrError, ScenarioCheckFailed
 
     problems: list[str] = []
     notes: list[str] = []
+    prepared: list[PreparedCase] = []
     plans = {} if plans is None else plans
     source = None
     for key_label, s, name, allocator in checks:
         source = source or s.source
         label = f"case {key_label!r}" + (f" ({s.source})" if s.source != source else "")
         try:
-            case = s.resolved(s.case(name))
-            robot = build_robot(s, case)
-            q0 = initial_configuration(s, robot)
-            check_size(s, robot, duration)
-            plant = build_plant(s, robot, case.uncertainty)
-            if case.disturbance:
-                d = s.disturbance
-                build_disturbance(s).values(np.array([d.start]), robot.ncables)
-            controller = build_controller(s, case.controller, robot)
-            alloc = build_allocator(s, robot, allocator or case.allocator)
-            key = plan_key(s, case)
-            if key not in plans:
-                plans[key] = build_trajectory(s, robot)
-            traj = plans[key]
-            reference = build_reference(s, traj)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)  # the run itself warns
-                Simulation(
-                    controller,
-                    alloc,
-                    cast(Any, reference),
-                    plant,
-                    dt=s.simulation.dt,
-                    integrator=s.simulation.integrator,
-                    cable_update=s.simulation.cable_update,
-                    q0=q0,
-                    joint_torques=build_joint_torques(s, case, robot, reference, q0),
-                    **loop_options(s, robot),
-                )
-            # compiled here once, the kernels load from numba's cache in the workers
-            warm_up(controller, alloc, robot, q0)
-            controller.reset()
-            alloc.reset()
-            v0 = np.zeros(robot.nv)
-            tau = controller.torque(0.0, q0, v0, traj.q[0], traj.v[0], traj.a[0])
+            p = prepare(s, name, allocator, duration, plans, name=key_label)
+            warm(p)
             try:
-                first = alloc.solve(robot.structure_matrix(q0), tau)
+                tau, first = first_allocation(p)
             except CdrrError as exc:
                 problems.append(f"{label}: the allocation at t = 0: {type(exc).__name__}: {exc}")
                 continue
-            finally:
-                controller.reset()
-                alloc.reset()
+            prepared.append(p)
             if not first.ok:  # strict allocators raised above: the run goes on, say so
                 notes.append(
                     f"{label}: the allocation at t = 0 is {first.status} (residual "
@@ -224,7 +176,7 @@ def check_cases(
             problems.append(f"{label}: {exc}")
     if problems:
         raise ScenarioCheckFailed(source or "<scenario>", problems)
-    return notes
+    return prepared, notes
 
 
 # --- parallel execution ---------------------------------------------------------------------
@@ -243,48 +195,40 @@ class Task:
 
 @dataclass(frozen=True)
 class _Job:
-    """What a worker needs for one task (picklable)."""
+    """What a worker needs for one task (picklable): the prepared case, nothing to build."""
 
-    task: Task
-    duration: float | None
-    keep: bool
-    trajectory: JointTrajectory | None = None  # planned by the caller (else in the worker)
-
-    @property
-    def key(self) -> str:
-        return self.task.key
+    key: str
+    prepared: PreparedCase
+    send_result: bool  # the SimResult travels back (to be saved or kept)
 
 
-def _run_job(job: _Job) -> CaseResult:
-    """Simulate one task (in a worker); the result travels back when it is saved or kept."""
+@dataclass(frozen=True)
+class _Done:
+    """What a worker sends back: the case's metrics, its wall time [s] and maybe its result."""
+
+    metrics: dict[str, Any]
+    wall_time: float
+    result: SimResult | None
+
+
+def _run_job(job: _Job) -> _Done:
+    """Simulate one prepared task (in a worker)."""
     from cdrr_pin.reporting import report
 
     started = time.perf_counter()
     last = [-1.0]
-    key = job.task.key
+    key = job.key
 
     def progress(frac: float) -> None:
         if frac - last[0] >= 0.01 or frac >= 1.0:
             last[0] = frac
             report((key, frac))
 
-    t = job.task
-    spec = t.scenario.case(t.case)
-    result = simulate(
-        t.scenario,
-        spec,
-        allocator=t.allocator,
-        duration=job.duration,
-        progress=progress,
-        trajectory=job.trajectory,
-    )
-    metrics = case_metrics(t.scenario, result)
+    p = job.prepared
+    result = p.run(progress)
+    metrics = case_metrics(p.scenario, result, p.robot)
     wall = time.perf_counter() - started
-    return CaseResult(key, spec, metrics, None, wall, result if (t.save or job.keep) else None)
-
-
-def _plan_of(t: Task) -> tuple[Any, ...]:
-    return plan_key(t.scenario, t.scenario.case(t.case))
+    return _Done(metrics, wall, result if job.send_result else None)
 
 
 def run_tasks(
@@ -310,15 +254,14 @@ def run_tasks(
     """
     from cdrr_pin.executor import LocalExecutor
 
-    seen: set[tuple[int, str, str | None]] = set()
-    checks = []
+    seen: dict[tuple[int, str, str | None], int] = {}
+    checks: list[tuple[str, Scenario, str, str | None]] = []
     for t in tasks:
         k = (id(t.scenario), t.case, t.allocator)
         if k not in seen:
-            seen.add(k)
+            seen[k] = len(checks)
             checks.append((t.key, t.scenario, t.case, t.allocator))
-    plans: dict[tuple[Any, ...], JointTrajectory] = {}
-    notes = check_cases(checks, duration, plans)
+    prepared, notes = prepare_checked(checks, duration)
     if notes:
         note = (
             f"{len(notes)} case(s) start with an infeasible allocation (recorded as such, "
@@ -336,17 +279,17 @@ def run_tasks(
     )
     results: dict[str, CaseResult] = {}
 
-    def store(t: Task, res: CaseResult) -> None:
+    def store(t: Task, done: _Done) -> None:
         npz = None
-        if out_dir is not None and t.save and res.result is not None:
-            npz = str(res.result.save(os.path.join(out_dir, f"{t.key}.npz")))
+        if out_dir is not None and t.save and done.result is not None:
+            npz = str(done.result.save(os.path.join(out_dir, f"{t.key}.npz")))
         results[t.key] = CaseResult(
-            res.name,
-            res.spec,
-            res.metrics,
+            t.key,
+            t.scenario.case(t.case),
+            done.metrics,
             npz,
-            res.wall_time,
-            res.result if keep_results else None,
+            done.wall_time,
+            done.result if keep_results else None,
         )
         if progress is not None:
             progress.finish(t.key)
@@ -355,7 +298,12 @@ def run_tasks(
         if progress is not None:
             progress.update(*item)
 
-    jobs = ((_run_job, _Job(t, duration, keep_results, plans.get(_plan_of(t))), t) for t in tasks)
+    def job(t: Task) -> _Job:
+        return _Job(
+            t.key, prepared[seen[(id(t.scenario), t.case, t.allocator)]], t.save or keep_results
+        )
+
+    jobs = ((_run_job, job(t), t) for t in tasks)
     try:  # all submitted at once: the workers never wait for this process to store a result
         drive(
             ex,
@@ -412,11 +360,7 @@ def run_cases(
     for n in names:
         spec = s.case(n)
         target = results[s.resolved(spec).name]
-        out[n] = (
-            target
-            if target.name == n
-            else CaseResult(n, spec, target.metrics, target.npz, target.wall_time, target.result)
-        )
+        out[n] = target if target.name == n else replace(target, name=n, spec=spec)
     return out
 
 

@@ -215,13 +215,25 @@ def periodic_disturbance(
         raise InvalidArgument(
             f"disturbance kind must be one of {sorted(PERIODIC_KINDS)}, got {kind!r}"
         )
-    fn, w = PERIODIC_KINDS[kind], float(frequency)
+    w = float(frequency)
     amp = np.asarray(amplitude, dtype=np.float64)
     if kind == "constant":
         label = f"Omega = {amp.tolist()} N in [{start:g}, {end:g}) s"
     else:
         label = f"Omega = {amp.tolist()} N x {kind}({w:g} t) in [{start:g}, {end:g}) s"
-    return WindowedDisturbance(start, end, lambda t: fn(t, w), amp, label=label)
+    return WindowedDisturbance(start, end, _Periodic(kind, w), amp, label=label)
+
+
+class _Periodic:
+    """f(frequency · t) of one of :data:`PERIODIC_KINDS` (a class, unlike a lambda, pickles:
+    a prepared case travels to a worker with its disturbance)."""
+
+    def __init__(self, kind: str, frequency: float) -> None:
+        self.kind = kind
+        self.frequency = frequency
+
+    def __call__(self, t: FloatArray) -> FloatArray:
+        return PERIODIC_KINDS[self.kind](t, self.frequency)
 
 
 def cosine_disturbance(

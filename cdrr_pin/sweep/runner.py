@@ -20,10 +20,11 @@ from typing import Any, TextIO
 from cdrr_pin._lock import FolderLock
 from cdrr_pin.executor import Executor, LocalExecutor
 from cdrr_pin.progress import RunProgress
+from cdrr_pin.scenario.prepare import prepare
 from cdrr_pin.sweep.config import Sweep
 from cdrr_pin.sweep.samples import sample_parameters
 from cdrr_pin.sweep.store import ResultStore
-from cdrr_pin.sweep.task import SweepTask, run_task, task_key
+from cdrr_pin.sweep.task import SweepTask, run_task, task_case, task_key, vary
 
 
 class SweepProgress(RunProgress):
@@ -109,25 +110,20 @@ class SweepOutcome:
 
 
 def _warm_up(sweep: Sweep) -> None:
-    """Compile the simulation's kernels in this process for the sweep's controllers, so that
-    local workers load them from numba's cache instead of each compiling them."""
-    from cdrr_pin.scenario.runner import (
-        build_allocator,
-        build_controller,
-        build_robot,
-        check_size,
-        initial_configuration,
-    )
-    from cdrr_pin.sim.loop import warm_up
+    """Compile the simulation's kernels in this process for the sweep's controllers (the base
+    scenario, each controller prepared once: :func:`~cdrr_pin.scenario.prepare.warm`), so that
+    local workers load them from numba's cache instead of each compiling them. A base case that
+    does not prepare is left to its runs, which record why they fail."""
+    from cdrr_pin.errors import CdrrError
+    from cdrr_pin.scenario.prepare import warm
 
-    s = sweep.base
-    robot = build_robot(s)
-    q0 = initial_configuration(s, robot)
-    check_size(s.with_changes(duration=sweep.duration), robot)
+    plans: dict[Any, Any] = {}  # one plan for all the controllers
     for label in sweep.controllers:
-        warm_up(
-            build_controller(s, label, robot), build_allocator(s, robot, sweep.allocator), robot, q0
-        )
+        task = SweepTask(sweep, 0, label, {})
+        try:
+            warm(prepare(vary(sweep, {}), task_case(task), sweep.allocator, plans=plans))
+        except CdrrError:
+            continue
 
 
 def pending_tasks(sweep: Sweep, done: set[str]) -> Iterator[SweepTask]:

@@ -17,7 +17,8 @@ from typing import Any
 
 from cdrr_pin.control import defaults
 from cdrr_pin.scenario.config import CaseSpec, ControllerSpec, Scenario
-from cdrr_pin.scenario.runner import case_metrics, simulate
+from cdrr_pin.scenario.prepare import PreparedCase, prepare
+from cdrr_pin.scenario.runner import case_metrics
 from cdrr_pin.schema.simulation import Uncertainty, Window
 from cdrr_pin.sweep.config import Sweep
 
@@ -93,6 +94,21 @@ def vary(sweep: Sweep, parameters: dict[str, float]) -> Scenario:
     return s.with_changes(**changes)
 
 
+def task_case(task: SweepTask) -> CaseSpec:
+    """The case a run simulates: its controller with the (varied) uncertainty and disturbance."""
+    return CaseSpec(task.key, task.controller, uncertainty=True, disturbance=True)
+
+
+def prepare_task(task: SweepTask) -> PreparedCase:
+    """The run prepared (:func:`~cdrr_pin.scenario.prepare.prepare`): the sample's varied
+    scenario, the task's case, the sweep's allocator.
+
+    Raises:
+        CdrrError: The run cannot be built or fails a check (see :func:`prepare`).
+    """
+    return prepare(vary(task.sweep, task.parameters), task_case(task), task.sweep.allocator)
+
+
 def _plain(value: Any) -> Any:
     """JSON-ready copy (ints, floats, strings, dicts)."""
     if isinstance(value, dict):
@@ -132,10 +148,9 @@ def run_task(task: SweepTask) -> dict[str, Any]:
     }
     timing: dict[str, Any] = {"pid": os.getpid(), "host": socket.gethostname()}
     try:
-        scenario = vary(task.sweep, task.parameters)
-        case = CaseSpec(task.key, task.controller, uncertainty=True, disturbance=True)
-        result = simulate(scenario, case, allocator=task.sweep.allocator)
-        metrics = case_metrics(scenario, result)
+        prepared = prepare_task(task)
+        result = prepared.run()
+        metrics = case_metrics(prepared.scenario, result, prepared.robot)
         for k in TIMING_METRICS:
             timing[k] = float(metrics.pop(k, math.nan))
         record["metrics"] = _plain(metrics)
