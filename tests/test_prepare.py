@@ -1,0 +1,187 @@
+"""A case is prepared once, in the parent, and the worker runs what it receives.
+
+The counts are those of the paper's scenario file (cdrr_pin/paper/paper.toml), read by hand:
+8 cases, two of them ``same_as`` another (6 simulations), one motion for all (no patient,
+no session), 5 cases with the disturbance on, 5 controller kinds, one allocator (osqp).
+"""
+
+from __future__ import annotations
+
+import collections
+import pickle
+import sys
+from collections.abc import Callable, Collection
+from typing import Any
+
+import numpy as np
+import pytest
+
+from cdrr_pin.allocation.osqp_ import OsqpAllocator
+from cdrr_pin.executor import Executor
+from cdrr_pin.paper.scenario import load_paper_scenario
+from cdrr_pin.scenario import build, motion, runner
+from cdrr_pin.scenario import prepare as prepare_module
+from cdrr_pin.scenario.therapy import build_reference
+from cdrr_pin.sim import NoDisturbance, Simulation, cosine_disturbance
+from cdrr_pin.sim import loop as loop_module
+
+BUILDERS = {
+    "build_robot": build,
+    "initial_configuration": motion,
+    "check_size": build,
+    "build_plant": build,
+    "build_disturbance": build,
+    "build_controller": build,
+    "build_allocator": build,
+    "build_trajectory": motion,
+}
+
+
+class InProcess(Executor):
+    """Runs each task at once in this process, on a pickled copy of its argument (what a
+    worker process receives), with ``phase["now"] = "worker"`` while it runs."""
+
+    def __init__(self, phase: dict[str, str]) -> None:
+        self.phase = phase
+        self.values: list[Any] = []
+        self.args: list[Any] = []
+
+    def submit(self, fn: Callable[[Any], Any], arg: Any) -> int:
+        arg = pickle.loads(pickle.dumps(arg))
+        self.args.append(arg)
+        self.phase["now"] = "worker"
+        try:
+            self.values.append(fn(arg))
+        finally:
+            self.phase["now"] = "parent"
+        return len(self.values) - 1
+
+    def wait(self, handles: Collection[Any], timeout: float) -> tuple[set[Any], set[Any]]:
+        return set(handles), set()
+
+    def result(self, handle: Any) -> Any:
+        return self.values[handle]
+
+    def cancel(self, handles: Collection[Any]) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _count(
+    monkeypatch: pytest.MonkeyPatch,
+    module: Any,
+    name: str,
+    counts: collections.Counter[str],
+    phase: dict[str, str],
+    everywhere: bool = True,
+) -> None:
+    """Count the calls of ``module.name`` in the parent, wherever the tree imported it (or
+    only there); in the worker phase a call raises."""
+    original = getattr(module, name)
+
+    def counted(*args: Any, **kwargs: Any) -> Any:
+        if phase["now"] == "worker":
+            raise AssertionError(f"the worker called {name}")
+        counts[name] += 1
+        return original(*args, **kwargs)
+
+    modules = list(sys.modules.values()) if everywhere else [module]
+    for mod in modules:
+        if getattr(mod, "__name__", "").startswith("cdrr_pin") and (
+            getattr(mod, name, None) is original
+        ):
+            monkeypatch.setattr(mod, name, counted)
+
+
+def test_a_run_of_the_paper_builds_each_case_once_in_the_parent_only(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    s = load_paper_scenario().with_changes(duration=0.5)  # a shorter plan, the same cases
+    counts: collections.Counter[str] = collections.Counter()
+    phase = {"now": "parent"}
+    for name, module in BUILDERS.items():
+        _count(monkeypatch, module, name, counts, phase)
+    _count(monkeypatch, loop_module, "check_time_step", counts, phase)  # Simulation's check
+    # the parent's warm-up (the loop's own, before its clock, runs in the worker)
+    _count(monkeypatch, prepare_module, "warm_up", counts, phase, everywhere=False)
+    ex = InProcess(phase)
+    names = [c.name for c in s.cases]
+    results = runner.run_cases(s, names, duration=0.002, executor=ex, log=lambda line: None)
+
+    assert sorted(results) == sorted(names)
+    # one per simulated case; build_trajectory once (one motion); initial_configuration once
+    # per case and once more inside the planner
+    expected = {
+        "build_robot": 6,
+        "initial_configuration": 7,
+        "check_size": 6,
+        "build_plant": 6,
+        "build_disturbance": 5,
+        "build_controller": 6,
+        "build_allocator": 6,
+        "build_trajectory": 1,
+        "check_time_step": 6,
+        "warm_up": 5,
+    }
+    assert dict(counts) == expected
+    assert len(ex.args) == 6
+    for job in ex.args:
+        assert isinstance(job.prepared, prepare_module.PreparedCase)
+    # same_as: the second name gets its target's run
+    assert results["6.3_lyapunov"].metrics == results["6.1.2_lyapunov"].metrics
+    assert results["6.3_lyapunov"].spec.same_as == "6.1.2_lyapunov"
+
+
+def test_a_prepared_case_sent_to_a_worker_runs_as_the_loop_built_by_hand() -> None:
+    """The checks (first allocation, warm-up) leave the case's objects as built: after a
+    pickle round trip the run equals a Simulation composed by hand from the builders (OSQP
+    sets its problem up on its first solve, the loop's warm-up, in both)."""
+    s = load_paper_scenario().with_changes(duration=0.5)
+    case = s.case("6.1.2_lyapunov")
+    prepared, notes = runner.prepare_checked([(case.name, s, case.name, None)], 0.05)
+    assert len(notes) == 1 and "6.1.2_lyapunov" in notes[0]  # at rest, the reference moves
+    got = pickle.loads(pickle.dumps(prepared[0])).run()
+
+    robot = build.build_robot(s, case)
+    q0 = motion.initial_configuration(s, robot)
+    sim = Simulation(
+        build.build_controller(s, case.controller, robot),
+        build.build_allocator(s, robot),
+        build_reference(s, prepared[0].plan),
+        build.build_plant(s, robot, case.uncertainty),
+        build.build_disturbance(s) if case.disturbance else NoDisturbance(),
+        dt=s.simulation.dt,
+        integrator=s.simulation.integrator,
+        cable_update=s.simulation.cable_update,
+        q0=q0,
+    )
+    ref = sim.run(duration=0.05)
+    assert got.q.tobytes() == ref.q.tobytes()
+    assert got.tensions.tobytes() == ref.tensions.tobytes()
+    assert got.meta["case"] == "6.1.2_lyapunov"
+
+
+def test_an_osqp_allocator_pickled_after_solving_solves_as_a_new_one() -> None:
+    rng = np.random.default_rng(7)
+    problems = [(rng.normal(size=(3, 4)), rng.normal(size=3)) for _ in range(5)]
+    used = OsqpAllocator(1.0, 60.0)
+    for A, tau in problems[::-1]:
+        used.solve(A, tau)
+    used.reset()
+    copy = pickle.loads(pickle.dumps(used))
+    fresh = OsqpAllocator(1.0, 60.0)
+    for A, tau in problems:
+        a, b = copy.solve(A, tau), fresh.solve(A, tau)
+        assert a.tensions.tobytes() == b.tensions.tobytes()
+        assert a.status == b.status
+
+
+def test_the_papers_disturbance_pickles_and_keeps_its_values() -> None:
+    omega = pickle.loads(pickle.dumps(cosine_disturbance(6.0, 0.5, 8.0, 9.0)))
+    t = np.array([7.9, 8.0, 8.5, 8.99, 9.0])
+    got = omega.values(t, 4)
+    inside = np.array([False, True, True, True, False])
+    expected = np.where(inside, 6.0 * np.cos(0.5 * t), 0.0)  # Ω = 6 cos(t/2) N in [8, 9) s
+    np.testing.assert_array_equal(got, np.repeat(expected[:, None], 4, axis=1))
