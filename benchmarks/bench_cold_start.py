@@ -196,6 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--full", action="store_true", help="also the default `cdrr-pin reproduce`")
     p.add_argument("--quick", action="store_true", help="a smoke run: one tiny kernel")
+    p.add_argument("--kernels-only", action="store_true", help="only the table of compiles")
     p.add_argument("--probe", help=argparse.SUPPRESS)
     p.add_argument("rest", nargs="*", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
@@ -209,6 +210,8 @@ def main(argv: list[str] | None = None) -> int:
         tmp = Path(name)
         for lines in (kernel_table(commands[0], tmp / "k"),):
             print("\n".join(lines))
+        if args.kernels_only:
+            return 0
         print()
         print("first run (empty kernel cache) vs warm run (the cache it filled), same sitting")
         heads = ("wall 1st", "CPU 1st", "wall", "CPU", "wall x", "CPU x")

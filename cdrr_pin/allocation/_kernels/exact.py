@@ -62,89 +62,6 @@ def _quick_infeasible(
 
 
 @kernel
-def _exact_unscaled(
-    A: np.ndarray,
-    tau: np.ndarray,
-    h: np.ndarray,
-    c: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
-    nu: np.ndarray,
-    warm: bool,
-    ok_code: float,
-    row: np.ndarray,
-    unit: float,
-) -> int:
-    """:func:`exact_into` on a problem in range; ``unit`` is 1 N·m in its units (the absolute
-    part of the tolerances, 2^−(ea+ef) for a rescaled problem)."""
-    n, m = A.shape
-    F = np.empty(m)
-    tau_n = norm(tau)
-    tol = NEWTON_TOL * (unit + tau_n)
-    feas_tol = FEASIBILITY_TOL * (unit + tau_n)
-    iterations = 0
-    method = M_ACTIVE_SET
-    converged = False
-    if not _quick_infeasible(A, tau, lo, hi, feas_tol):
-        if warm:
-            converged, it = active_set_qp(A, tau, h, c, lo, hi, nu, tol, 100, F)
-            iterations += it
-        if not converged:  # a warm start must not decide feasibility: start again, cold
-            cold_start(A, tau, h, c, nu)
-            converged, it = active_set_qp(A, tau, h, c, lo, hi, nu, tol, 100, F)
-            iterations += it
-    feasible = converged
-    if not converged:
-        Fl = np.empty(m)
-        iterations += least_wrench_error(A, tau, lo, hi, Fl)
-        reached = np.empty(n)
-        for i in range(n):
-            s = A[i, 0] * Fl[0]
-            for j in range(1, m):
-                s += A[i, j] * Fl[j]
-            reached[i] = s
-        err = residual_norm(A, tau, Fl)
-        feasible = err <= feas_tol
-        # the minimum-norm tensions among the minimisers: the QP for the torque they reach
-        cold_start(A, reached, h, c, nu)
-        tol2 = NEWTON_TOL * (unit + norm(reached))
-        ok2, it2 = active_set_qp(A, reached, h, c, lo, hi, nu, tol2, 100, F)
-        iterations += it2
-        if ok2 and residual_norm(A, tau, F) <= err + NEWTON_TOL * (unit + tau_n):
-            method = M_LEAST_ERROR_QP
-        else:
-            method = M_LEAST_ERROR
-            for j in range(m):
-                F[j] = Fl[j]
-            for i in range(n):
-                nu[i] = 0.0
-    for j in range(m):
-        row[j] = F[j]
-    slack, violation = slack_violation(F, lo, hi)
-    if not feasible:
-        row[m + STATUS] = INFEASIBLE
-    elif method == M_LEAST_ERROR:  # gives τ, but the minimum norm was not reached: say so
-        row[m + STATUS] = FALLBACK
-    else:
-        row[m + STATUS] = ok_code
-    row[m + RESIDUAL] = residual_norm(A, tau, F)
-    row[m + VIOLATION] = violation
-    if m == n + 1:  # the interval of λ of the torque asked for (negative when empty)
-        xi = np.empty(m)
-        fp = np.empty(m)
-        if null_and_particular(A, tau, xi, fp):
-            lam_lo, lam_hi = interval(fp, xi, lo, hi)
-            row[m + WIDTH] = lam_hi - lam_lo
-        else:
-            row[m + WIDTH] = math.nan
-    else:
-        row[m + WIDTH] = math.nan
-    row[m + SLACK] = slack
-    row[m + ITERATIONS] = iterations
-    return method
-
-
-@kernel
 def _exponent(x: float) -> int:
     """k with 2^(k−1) ≤ |x| < 2^k (0 for x = 0)."""
     if x == 0.0 or not math.isfinite(x):
@@ -212,25 +129,93 @@ def exact_into(
     """
     n, m = A.shape
     ea, ef = scale_exponents(A, tau, lo, hi, c)
-    if ea == 0 and ef == 0:
-        return _exact_unscaled(A, tau, h, c, lo, hi, nu, warm, ok_code, row, 1.0)
-    As = np.empty((n, m))
-    ts = np.empty(n)
-    los = np.empty(m)
-    his = np.empty(m)
-    cs = np.empty(m)
-    for i in range(n):
-        ts[i] = math.ldexp(tau[i], -ea - ef)
+    scaled = ea != 0 or ef != 0
+    unit = 1.0  # 1 N·m in the problem's units: the absolute part of the tolerances
+    if scaled:  # a problem out of range: solved as As F' = τs, F = 2^ef F' (cold)
+        As = np.empty((n, m))
+        ts = np.empty(n)
+        los = np.empty(m)
+        his = np.empty(m)
+        cs = np.empty(m)
+        for i in range(n):
+            ts[i] = math.ldexp(tau[i], -ea - ef)
+            for j in range(m):
+                As[i, j] = math.ldexp(A[i, j], -ea)
         for j in range(m):
-            As[i, j] = math.ldexp(A[i, j], -ea)
+            los[j] = math.ldexp(lo[j], -ef)
+            his[j] = math.ldexp(hi[j], -ef)
+            cs[j] = math.ldexp(c[j], -ef)
+        for i in range(n):
+            nu[i] = 0.0
+        unit = math.ldexp(1.0, -ea - ef)
+        warm = False
+    else:
+        As, ts, los, his, cs = A, tau, lo, hi, c
+    F = np.empty(m)
+    tau_n = norm(ts)
+    tol = NEWTON_TOL * (unit + tau_n)
+    feas_tol = FEASIBILITY_TOL * (unit + tau_n)
+    iterations = 0
+    method = M_ACTIVE_SET
+    converged = False
+    if not _quick_infeasible(As, ts, los, his, feas_tol):
+        if warm:
+            converged, it = active_set_qp(As, ts, h, cs, los, his, nu, tol, 100, F)
+            iterations += it
+        if not converged:  # a warm start must not decide feasibility: start again, cold
+            cold_start(As, ts, h, cs, nu)
+            converged, it = active_set_qp(As, ts, h, cs, los, his, nu, tol, 100, F)
+            iterations += it
+    feasible = converged
+    if not converged:
+        Fl = np.empty(m)
+        iterations += least_wrench_error(As, ts, los, his, Fl)
+        reached = np.empty(n)
+        for i in range(n):
+            s = As[i, 0] * Fl[0]
+            for j in range(1, m):
+                s += As[i, j] * Fl[j]
+            reached[i] = s
+        err = residual_norm(As, ts, Fl)
+        feasible = err <= feas_tol
+        # the minimum-norm tensions among the minimisers: the QP for the torque they reach
+        cold_start(As, reached, h, cs, nu)
+        tol2 = NEWTON_TOL * (unit + norm(reached))
+        ok2, it2 = active_set_qp(As, reached, h, cs, los, his, nu, tol2, 100, F)
+        iterations += it2
+        if ok2 and residual_norm(As, ts, F) <= err + NEWTON_TOL * (unit + tau_n):
+            method = M_LEAST_ERROR_QP
+        else:
+            method = M_LEAST_ERROR
+            for j in range(m):
+                F[j] = Fl[j]
+            for i in range(n):
+                nu[i] = 0.0
     for j in range(m):
-        los[j] = math.ldexp(lo[j], -ef)
-        his[j] = math.ldexp(hi[j], -ef)
-        cs[j] = math.ldexp(c[j], -ef)
-    for i in range(n):
-        nu[i] = 0.0
-    unit = math.ldexp(1.0, -ea - ef)
-    method = _exact_unscaled(As, ts, h, cs, los, his, nu, False, ok_code, row, unit)
+        row[j] = F[j]
+    slack, violation = slack_violation(F, los, his)
+    if not feasible:
+        row[m + STATUS] = INFEASIBLE
+    elif method == M_LEAST_ERROR:  # gives τ, but the minimum norm was not reached: say so
+        row[m + STATUS] = FALLBACK
+    else:
+        row[m + STATUS] = ok_code
+    row[m + RESIDUAL] = residual_norm(As, ts, F)
+    row[m + VIOLATION] = violation
+    if m == n + 1:  # the interval of λ of the torque asked for (negative when empty)
+        xi = np.empty(m)
+        fp = np.empty(m)
+        if null_and_particular(As, ts, xi, fp):
+            lam_lo, lam_hi = interval(fp, xi, los, his)
+            row[m + WIDTH] = lam_hi - lam_lo
+        else:
+            row[m + WIDTH] = math.nan
+    else:
+        row[m + WIDTH] = math.nan
+    row[m + SLACK] = slack
+    row[m + ITERATIONS] = iterations
+    if not scaled:
+        return method
     for j in range(m):
         v = math.ldexp(row[j], ef)
         row[j] = lo[j] if v < lo[j] else (hi[j] if v > hi[j] else v)  # the box, exactly
