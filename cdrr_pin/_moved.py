@@ -63,6 +63,13 @@ MOVED_NAMES: dict[str, dict[str, str]] = {
         "optimal_trajectory": "cdrr_pin.scenario.motion.optimal_trajectory",
         "scenario_path": "cdrr_pin.scenario.motion.hand_path",
     },
+    **{
+        module: {
+            "SweepProgress": "cdrr_pin.progress.RunProgress (one display for run, sweep and "
+            "workspace; run_sweep's items are the runs, by key)"
+        }
+        for module in ("cdrr_pin.sweep", "cdrr_pin.sweep.runner")
+    },
     "cdrr_pin.scenario.config": {
         name: f"cdrr_pin.paper.scenario.{name}"
         for name in ("PAPER_SCENARIO", "load_paper_scenario", "paper_scenario_path")

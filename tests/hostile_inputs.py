@@ -9,8 +9,11 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
+
+from cdrr_pin.executor import Executor
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -160,3 +163,28 @@ def poll(condition: Callable[[], Any], timeout: float = 120.0, every: float = 0.
             return value
         time.sleep(every)
     raise AssertionError(f"condition not met within {timeout} s: {condition}")
+
+
+class InlineExecutor(Executor):
+    """Runs each task when it is submitted, in this process (no worker to start)."""
+
+    def submit(self, fn, arg):
+        fut: Future = Future()
+        fut.set_result(fn(arg))
+        return fut
+
+    def wait(self, handles, timeout):
+        return set(handles), set()
+
+    def result(self, handle):
+        return handle.result()
+
+    def cancel(self, handles):
+        pass
+
+    def close(self):
+        pass
+
+
+def stub_record(task) -> dict:
+    return {"sweep_digest": task.sweep.digest, "key": task.key, "status": "ok", "simulated": 0.0}

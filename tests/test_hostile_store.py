@@ -14,12 +14,10 @@ import json
 import shutil
 import sys
 import tracemalloc
-from concurrent.futures import Future
 
 import pytest
-from hostile_inputs import SWEEPS
+from hostile_inputs import SWEEPS, InlineExecutor, stub_record
 
-from cdrr_pin.executor import Executor
 from cdrr_pin.sweep import LocalExecutor, ResultStore, parse_sweep, run_sweep, summarize
 from cdrr_pin.sweep.runner import pending_tasks
 
@@ -157,31 +155,6 @@ def test_leftover_temporary_files_of_a_killed_run_are_removed(one_run, stored, t
     store = ResultStore(out, one_run)
     assert not dead.exists() and live.exists()
     assert dead in store.removed and store.done() == {KEY, "000001_lyapunov"}
-
-
-class InlineExecutor(Executor):
-    """Runs each task when it is submitted, in this process (no worker to start)."""
-
-    def submit(self, fn, arg):
-        fut: Future = Future()
-        fut.set_result(fn(arg))
-        return fut
-
-    def wait(self, handles, timeout):
-        return set(handles), set()
-
-    def result(self, handle):
-        return handle.result()
-
-    def cancel(self, handles):
-        pass
-
-    def close(self):
-        pass
-
-
-def stub_record(task) -> dict:
-    return {"sweep_digest": task.sweep.digest, "key": task.key, "status": "ok", "simulated": 0.0}
 
 
 def limited_peak(sweep, out) -> tuple[int, list[str]]:

@@ -27,8 +27,11 @@ if sys.version_info >= (3, 11):
 else:
     import tomli as tomllib
 
+from hostile_inputs import InlineExecutor, stub_record
+
 from cdrr_pin.cli import main
-from cdrr_pin.errors import InvalidArgument, OutputError, ScenarioError
+from cdrr_pin.errors import InvalidArgument, NameMoved, OutputError, ScenarioError
+from cdrr_pin.progress import RunProgress
 from cdrr_pin.scenario.config import CaseSpec, ControllerSpec, load_scenario
 from cdrr_pin.scenario.runner import case_metrics, simulate
 from cdrr_pin.schema.simulation import Uncertainty, Window
@@ -36,7 +39,6 @@ from cdrr_pin.sweep import (
     DaskExecutor,
     LocalExecutor,
     ResultStore,
-    SweepProgress,
     load_sweep,
     make_executor,
     parse_sweep,
@@ -45,6 +47,7 @@ from cdrr_pin.sweep import (
     summarize,
     vary,
 )
+from cdrr_pin.sweep.task import task_key
 
 SWEEPS = Path(__file__).parent / "sweeps"
 SMALL = SWEEPS / "small.toml"
@@ -323,7 +326,7 @@ def test_dask_cluster_gives_the_local_pool_records(small, local_run, tmp_path):
         with make_executor(None, cluster.scheduler_address) as ex:
             assert isinstance(ex, DaskExecutor) and ex.slots == 2
             stream = io.StringIO()
-            bar = SweepProgress(small.total, 0, stream=stream, label="small", enabled=True)
+            bar = RunProgress("small", {}, stream=stream, enabled=True, total_cases=small.total)
             outcome = run_sweep(small, tmp_path, ex, progress=bar)
     assert outcome.complete
     assert "dask tcp://127.0.0.1" in stream.getvalue() and "8/8 cases" in stream.getvalue()
@@ -445,17 +448,23 @@ def test_cli_on_a_finished_sweep_prints_the_summary(local_run, tmp_path, capsys)
     assert (tmp_path / "out" / "metrics_vs_disturbance_amplitude.png").stat().st_size > 0
 
 
-def test_progress_is_quiet_when_not_a_terminal_and_counts_on_one():
-    quiet = io.StringIO()
-    bar = SweepProgress(40, already=0, stream=quiet, label="t", duration=0.5)
-    for _ in range(40):
-        bar.update({"status": "ok", "simulated": 0.5})
-    bar.close()
-    assert quiet.getvalue() == ""
-    shown = io.StringIO()
-    bar = SweepProgress(40, already=10, stream=shown, label="t", duration=0.5, enabled=True)
-    for i in range(30):
-        bar.update({"status": "ok" if i else "failed", "simulated": 0.5})
+def test_sweep_progress_moved_to_the_one_display():
+    with pytest.raises(NameMoved, match=r"cdrr_pin\.progress\.RunProgress"):
+        from cdrr_pin.sweep import SweepProgress  # noqa: F401
+
+
+def test_progress_is_quiet_when_not_a_terminal_and_counts_on_one(small, tmp_path, capsys):
+    run_sweep(
+        small, tmp_path, InlineExecutor(), limit=3, task_fn=stub_record
+    )  # the default display
+    err = capsys.readouterr().err  # stderr is not a terminal here: only the first line
+    assert err.strip() == "small: 8 of 8 runs to do (0 already stored); InlineExecutor", err
+    shown = io.StringIO()  # as run_sweep makes it: the runs to do, 0.5 s each, by key
+    keys = [task_key(i, c) for i in range(15) for c in ("a", "b")]
+    bar = RunProgress("t", dict.fromkeys(keys, 0.5), stream=shown, enabled=True, already=10,
+                      total_cases=40)  # fmt: skip
+    for i, key in enumerate(keys):
+        bar.finish(key, failed=not i)
     bar.close()
     last = shown.getvalue().split("\r")[-1]
     assert "40/40 cases, 1 failed" in last and "15.0/15.0 sim s" in last and "100%" in last

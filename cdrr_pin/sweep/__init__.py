@@ -9,9 +9,10 @@ records are stored one file per run as they finish (:mod:`cdrr_pin.sweep.store`)
 resumes; :mod:`cdrr_pin.sweep.summary` gives the distributions per controller.
 """
 
+from cdrr_pin._moved import moved_getattr
 from cdrr_pin.executor import DaskExecutor, Executor, LocalExecutor, make_executor
 from cdrr_pin.sweep.config import ParameterSpec, Sweep, load_sweep, parse_sweep
-from cdrr_pin.sweep.runner import SweepOutcome, SweepProgress, run_sweep
+from cdrr_pin.sweep.runner import SweepOutcome, run_sweep
 from cdrr_pin.sweep.samples import sample_parameters
 from cdrr_pin.sweep.store import ResultStore
 from cdrr_pin.sweep.summary import summarize, summary_table, write_summary
@@ -25,7 +26,6 @@ __all__ = [
     "ResultStore",
     "Sweep",
     "SweepOutcome",
-    "SweepProgress",
     "SweepTask",
     "load_sweep",
     "make_executor",
@@ -38,3 +38,5 @@ __all__ = [
     "vary",
     "write_summary",
 ]
+
+__getattr__ = moved_getattr(__name__)

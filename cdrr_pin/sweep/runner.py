@@ -1,9 +1,9 @@
 """Run a sweep: submit the runs that have no record yet, store each one as it finishes.
 
-The loop keeps ``executor.slots`` runs in flight and submits the next one when one finishes,
-so the same loop drives a local pool and a Dask cluster, and an interruption (Ctrl-C,
-SIGTERM) loses nothing: the runs in flight are finished and stored, then the sweep stops and
-a rerun of the same command does the rest.
+The loop (:func:`cdrr_pin.drive.drive`) keeps ``executor.slots`` runs in flight and submits
+the next one when one finishes, so the same loop drives a local pool and a Dask cluster, and
+an interruption (Ctrl-C, SIGTERM) loses nothing (the ``"finish"`` policy): the runs in flight
+are finished and stored, then the sweep stops and a rerun of the same command does the rest.
 """
 
 from __future__ import annotations
@@ -15,9 +15,11 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
 from cdrr_pin._lock import FolderLock
+from cdrr_pin._moved import moved_getattr
+from cdrr_pin.drive import drive
 from cdrr_pin.executor import Executor, LocalExecutor
 from cdrr_pin.progress import RunProgress
 from cdrr_pin.scenario.prepare import prepare
@@ -25,60 +27,6 @@ from cdrr_pin.sweep.config import Sweep
 from cdrr_pin.sweep.samples import sample_parameters
 from cdrr_pin.sweep.store import ResultStore
 from cdrr_pin.sweep.task import SweepTask, run_task, task_case, task_key, vary
-
-
-class SweepProgress(RunProgress):
-    """The sweep's display (:class:`~cdrr_pin.progress.RunProgress`): simulated seconds of the
-    runs done, runs done and failed; a bar on a terminal, quiet otherwise.
-
-    Args:
-        total: Runs of the sweep.
-        already: Runs stored before this call.
-        stream: Default: stderr.
-        label: Shown before the bar.
-        duration: Simulated time of one run [s].
-        enabled: Draw the bar; default: only when ``stream`` is a terminal.
-        todo: Runs this call will do (default: all those not stored).
-    """
-
-    def __init__(
-        self,
-        total: int,
-        already: int,
-        stream: TextIO | None = None,
-        label: str = "sweep",
-        duration: float = 1.0,
-        enabled: bool | None = None,
-        todo: int | None = None,
-    ) -> None:
-        todo = max(total - already, 0) if todo is None else todo
-        super().__init__(
-            label,
-            {f"#{i}": duration for i in range(todo)},
-            stream=stream,
-            enabled=enabled,
-            already=already,
-            total_cases=total,
-        )
-        self.total = total
-        self.already = already
-        self._next = 0
-
-    def start(self, note: str) -> None:
-        """Print the first line: what runs where (also when the bar is off)."""
-        self.write(
-            f"{self.label}: {self.total - self.already} of {self.total} runs to do "
-            f"({self.already} already stored); {note}"
-        )
-
-    def update(self, record: dict[str, Any]) -> None:  # type: ignore[override]
-        """Count one stored record."""
-        key = f"#{self._next}"
-        self._next += 1
-        if key not in self.sizes:  # more records than announced: count them anyway
-            self.sizes[key] = 0.0
-            self.fractions[key] = 0.0
-        self.finish(key, failed=record.get("status") != "ok")
 
 
 @dataclass
@@ -126,16 +74,22 @@ def _warm_up(sweep: Sweep) -> None:
             continue
 
 
+def _missing(sweep: Sweep, done: set[str]) -> Iterator[tuple[int, str]]:
+    """(sample, controller) of each run without a record, sample by sample."""
+    for i in range(sweep.samples):
+        for c in sweep.controllers:
+            if task_key(i, c) not in done:
+                yield i, c
+
+
 def pending_tasks(sweep: Sweep, done: set[str]) -> Iterator[SweepTask]:
     """The runs without a record, sample by sample (every controller of sample i together),
     made one at a time as they are taken: ``--limit 1`` of 10⁶ samples draws one sample."""
-    for i in range(sweep.samples):
-        params: dict[str, float] | None = None
-        for c in sweep.controllers:
-            if task_key(i, c) in done:
-                continue
-            params = sample_parameters(sweep, i) if params is None else params
-            yield SweepTask(sweep, i, c, params)
+    drawn: tuple[int, dict[str, float]] | None = None
+    for i, c in _missing(sweep, done):
+        if drawn is None or drawn[0] != i:
+            drawn = (i, sample_parameters(sweep, i))
+        yield SweepTask(sweep, i, c, drawn[1])
 
 
 def stored_runs(sweep: Sweep, done: set[str]) -> int:
@@ -153,7 +107,7 @@ def run_sweep(
     out: str | Path,
     executor: Executor | None = None,
     limit: int | None = None,
-    progress: SweepProgress | bool = True,
+    progress: RunProgress | bool = True,
     task_fn: Callable[[SweepTask], dict[str, Any]] = run_task,
     poll: float = 0.2,
 ) -> SweepOutcome:
@@ -165,7 +119,8 @@ def run_sweep(
         executor: Where to run (default: a :class:`LocalExecutor` on all cores, closed after).
         limit: Run at most this many of the missing runs, then stop (a partial sweep; a
             rerun continues). None: all of them.
-        progress: A display, True for the default one on stderr, False for none.
+        progress: A display (its items are the runs, by key), True for the default one on
+            stderr (simulated seconds of the runs done, runs done and failed), False for none.
         task_fn: The function run per task (a picklable module-level function).
         poll: How often the loop wakes up to notice interruptions [s].
 
@@ -186,7 +141,7 @@ def _run_sweep(
     out: str | Path,
     executor: Executor | None,
     limit: int | None,
-    progress: SweepProgress | bool,
+    progress: RunProgress | bool,
     task_fn: Callable[[SweepTask], dict[str, Any]],
     poll: float,
 ) -> SweepOutcome:
@@ -200,12 +155,16 @@ def _run_sweep(
     if limit is not None:
         todo = min(todo, max(limit, 0))
     own = executor is None
-    bar: SweepProgress | None
-    if isinstance(progress, SweepProgress):
+    bar: RunProgress | None
+    if isinstance(progress, RunProgress):
         bar = progress
     elif progress:
-        bar = SweepProgress(
-            sweep.total, outcome.skipped, label=sweep.name, duration=sweep.duration, todo=todo
+        keys = itertools.islice(itertools.starmap(task_key, _missing(sweep, done)), todo)
+        bar = RunProgress(
+            sweep.name,
+            dict.fromkeys(keys, sweep.duration),
+            already=outcome.skipped,
+            total_cases=sweep.total,
         )
     else:
         bar = None
@@ -222,60 +181,52 @@ def _run_sweep(
         return outcome
     _warm_up(sweep)
     ex = LocalExecutor(min(todo, os.cpu_count() or 1)) if executor is None else executor
-    if bar is not None:
-        bar.start(ex.describe())
+    if bar is not None:  # the first line, also when the bar is off: what runs where
+        bar.write(
+            f"{bar.label}: {sweep.total - outcome.skipped} of {sweep.total} runs to do "
+            f"({outcome.skipped} already stored); {ex.describe()}"
+        )
 
-    def store_done(finished: set[Any], running: dict[Any, SweepTask]) -> None:
-        for h in finished:
-            task = running.pop(h)
-            # run_task turns every failure of a run into a record; an exception here is the
-            # infrastructure's (a worker died, the cluster went away): stop, store nothing.
-            record = ex.result(h)
-            store.write(record)
-            outcome.executed.append(task.key)
-            outcome.simulated += float(record.get("simulated", 0.0))
-            if record.get("status") != "ok":
-                outcome.failed.append(task.key)
-            if bar is not None:
-                bar.update(record)
+    def store_done(task: SweepTask, record: dict[str, Any]) -> None:
+        # run_task turns every failure of a run into a record; an exception from the executor
+        # is the infrastructure's (a worker died, the cluster went away): stop, store nothing.
+        store.write(record)
+        outcome.executed.append(task.key)
+        outcome.simulated += float(record.get("simulated", 0.0))
+        failed = record.get("status") != "ok"
+        if failed:
+            outcome.failed.append(task.key)
+        if bar is not None:
+            bar.finish(task.key, failed=failed)
 
-    running: dict[Any, SweepTask] = {}
+    def finishing(running: int) -> None:
+        if bar is not None:
+            bar.close()
+        if running:
+            print(
+                f"interrupted: finishing the {running} running run(s) (interrupt "
+                "again to abandon them)",
+                file=sys.stderr,
+                flush=True,
+            )
+
     queue = itertools.islice(pending_tasks(sweep, done), todo)  # made as they are submitted
-    more = True
     try:
-        try:
-            while more or running:
-                while more and len(running) < ex.slots:
-                    task = next(queue, None)
-                    if task is None:
-                        more = False
-                        break
-                    running[ex.submit(task_fn, task)] = task
-                if not running:
-                    break
-                finished, _ = ex.wait(list(running), timeout=poll)
-                store_done(finished, running)
-        except KeyboardInterrupt:
-            outcome.interrupted = True
-            if bar is not None:
-                bar.close()
-            if running:
-                print(
-                    f"interrupted: finishing the {len(running)} running run(s) (interrupt "
-                    "again to abandon them)",
-                    file=sys.stderr,
-                    flush=True,
-                )
-            while running:
-                finished, _ = ex.wait(list(running), timeout=poll)
-                store_done(finished, running)
-    except KeyboardInterrupt:
-        outcome.interrupted = True
-        ex.abandon()
+        outcome.interrupted = drive(
+            ex,
+            ((task_fn, task, task) for task in queue),
+            store_done,
+            interrupt="finish",
+            on_interrupt=finishing,
+            poll=poll,
+        )
     finally:
         if own:
             ex.close()
-        if bar is not None and not outcome.interrupted:
+        if bar is not None:
             bar.close()
     outcome.wall = time.perf_counter() - started
     return outcome
+
+
+__getattr__ = moved_getattr(__name__)
