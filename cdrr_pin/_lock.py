@@ -25,7 +25,6 @@ import sys
 import threading
 import time
 from pathlib import Path
-from types import TracebackType
 from typing import IO, Any, ClassVar
 
 from cdrr_pin.errors import OutputError
@@ -84,12 +83,7 @@ class FolderLock:
         self.acquire()
         return self
 
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
+    def __exit__(self, *exc_info: object) -> None:  # released whatever was raised
         self.release()
 
     def acquire(self) -> None:
