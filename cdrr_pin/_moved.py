@@ -70,6 +70,10 @@ MOVED_NAMES: dict[str, dict[str, str]] = {
         }
         for module in ("cdrr_pin.sweep", "cdrr_pin.sweep.runner")
     },
+    "cdrr_pin.workspace.maps": {
+        "ProgressBar": "cdrr_pin.progress.RunProgress (one display; the workspace command "
+        "counts configurations with lines=10 off a terminal)"
+    },
     "cdrr_pin.scenario.config": {
         name: f"cdrr_pin.paper.scenario.{name}"
         for name in ("PAPER_SCENARIO", "load_paper_scenario", "paper_scenario_path")

@@ -13,12 +13,13 @@ import numpy as np
 
 def _cmd_workspace(args: argparse.Namespace) -> int:
     from cdrr_pin.errors import InvalidArgument, OutputError
+    from cdrr_pin.progress import RunProgress
     from cdrr_pin.robot_options import command_configuration, command_robot, given_options
     from cdrr_pin.scenario.runner import build_trajectory
     from cdrr_pin.sweep.executor import make_executor
     from cdrr_pin.workspace.config import WorkspaceSpec, check_joint_ranges, load_workspace_spec
     from cdrr_pin.workspace.figures import plot_hand_positions, plot_slices, slice_map
-    from cdrr_pin.workspace.maps import ProgressBar, grid_shape, workspace_map
+    from cdrr_pin.workspace.maps import grid_shape, workspace_map
 
     robot, scenario = command_robot(args)
     if robot.ncables == 0:
@@ -39,22 +40,32 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
         raise OutputError(f"cannot create the output directory {out}: {exc}") from None
     label = f"workspace {name}"
     print(f"{label}: {robot}, {grid}^{robot.nq} = {math.prod(shape)} configurations")
-    bar = ProgressBar(label)
-    if args.workers is None and args.scheduler is None:
-        wmap = workspace_map(
-            robot, grid=grid, required=spec.required, chunk=args.chunk, progress=bar
-        )
-    else:
-        with make_executor(args.workers, args.scheduler) as ex:
-            print(f"{label}: chunks of {args.chunk} on {ex.describe()}")
+    # configurations done; off a terminal (a log, CI) a line per 10 %
+    bar = RunProgress(
+        label, {"map": math.prod(shape)}, unit="configurations", items=None, digits=0, lines=10
+    )
+
+    def show(done: int, total: int) -> None:
+        bar.update("map", done / total)
+
+    try:
+        if args.workers is None and args.scheduler is None:
             wmap = workspace_map(
-                robot,
-                grid=grid,
-                required=spec.required,
-                executor=ex,
-                chunk=args.chunk,
-                progress=bar,
+                robot, grid=grid, required=spec.required, chunk=args.chunk, progress=show
             )
+        else:
+            with make_executor(args.workers, args.scheduler) as ex:
+                print(f"{label}: chunks of {args.chunk} on {ex.describe()}")
+                wmap = workspace_map(
+                    robot,
+                    grid=grid,
+                    required=spec.required,
+                    executor=ex,
+                    chunk=args.chunk,
+                    progress=show,
+                )
+    finally:
+        bar.close()
     wmap.save(out / "workspace.npz")
     print(wmap.summary())
     pairs = spec.slices or tuple(itertools.pairwise(range(robot.nq)))

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import os
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -20,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cdrr_pin._io import atomic_write
-from cdrr_pin._moved import moved_attribute
+from cdrr_pin._moved import moved_attribute, moved_getattr
 from cdrr_pin._types import FloatArray
 from cdrr_pin.errors import EmptyGrid, InvalidArgument, ShapeError, SizeError
 from cdrr_pin.model.robot import CableRobot
@@ -272,8 +271,9 @@ def workspace_map(
         grid: Samples per joint (one number or one per joint), see :func:`joint_grid`.
         required: The required set (default: gravity only).
         lower, upper: Bounds of the grid [rad] (default: the robot's joint limits).
-        executor: Run the chunks through this sweep executor (local processes or Dask);
-            None runs them here.
+        executor: Run the chunks through this executor (local processes or Dask, all
+            submitted at once, :func:`cdrr_pin.drive.drive`); None runs them here. An
+            interruption or an exception abandons it (``"abandon"`` policy) and is re-raised.
         chunk: Configurations per chunk (≥ 1).
         progress: Called as ``progress(done, total)`` after each chunk.
         measures_too: Also compute closure, tension factor, σ_min and cond (otherwise NaN).
@@ -320,51 +320,23 @@ def workspace_map(
             if progress is not None:
                 progress(done, total)
     else:
-        handles = {
-            executor.submit(_evaluate_chunk, (robot, piece, required, measures_too)): i
+        from cdrr_pin.drive import drive
+
+        def keep(i: int, part: WorkspaceMap) -> None:
+            nonlocal done
+            parts[i] = part
+            done += pieces[i].shape[0]
+            if progress is not None:
+                progress(done, total)
+
+        chunks = (
+            (_evaluate_chunk, (robot, piece, required, measures_too), i)
             for i, piece in enumerate(pieces)
-        }
-        pending = set(handles)
-        try:
-            while pending:
-                finished, pending = executor.wait(pending, timeout=0.5)
-                for h in finished:
-                    i = handles[h]
-                    parts[i] = executor.result(h)
-                    done += pieces[i].shape[0]
-                    if progress is not None:
-                        progress(done, total)
-        except BaseException:
-            executor.cancel(pending)
-            raise
+        )
+        drive(executor, chunks, keep, in_flight=len(pieces), interrupt="abandon", poll=0.5)
     result = WorkspaceMap.concatenate([p for p in parts if p is not None])
     result.grid_shape = shape
     return result
 
 
-class ProgressBar:
-    """A one-line progress bar on a terminal (a line per 10 % otherwise), for long maps."""
-
-    def __init__(self, label: str, stream: Any = None) -> None:
-        import sys
-
-        self.label = label
-        self.stream = stream if stream is not None else sys.stderr
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.started = time.perf_counter()
-        self._last = -1
-
-    def __call__(self, done: int, total: int) -> None:
-        frac = done / max(total, 1)
-        elapsed = time.perf_counter() - self.started
-        if self.tty:
-            bar = "#" * round(30 * frac)
-            self.stream.write(
-                f"\r{self.label} [{bar:<30}] {100 * frac:5.1f}% {done}/{total}, {elapsed:.1f} s"
-            )
-            if done >= total:
-                self.stream.write("\n")
-            self.stream.flush()
-        elif int(10 * frac) > self._last:
-            self._last = int(10 * frac)
-            print(f"{self.label}: {done}/{total} ({elapsed:.1f} s)", file=self.stream, flush=True)
+__getattr__ = moved_getattr(__name__)
