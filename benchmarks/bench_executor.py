@@ -3,8 +3,9 @@
 Measures, in one run: the start-up of a worker process (submit to first result), the
 round trip of a trivial task once the worker runs (median, 95th percentile), the cost of
 sending a 10 s reference of the paper's arm to a worker (what ``run_tasks`` ships so that
-workers need not plan again), and one progress report from inside a task. Compare them with a
-case's wall time (seconds): the executor's costs are milliseconds.
+workers need not plan again), one progress report from inside a task, and the loop that drives
+the executor (:func:`cdrr_pin.drive.drive`) against a hand-written submit/wait loop on the same
+tasks. Compare them with a case's wall time (seconds): the executor's costs are milliseconds.
 
 Run:  python benchmarks/bench_executor.py            (50 round trips, 5 start-ups)
       python benchmarks/bench_executor.py --quick    (smoke run)
@@ -24,7 +25,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from cdrr_pin.executor import LocalExecutor  # noqa: E402
+from cdrr_pin.drive import drive  # noqa: E402
+from cdrr_pin.executor import Executor, LocalExecutor  # noqa: E402
 from cdrr_pin.reporting import report  # noqa: E402
 
 
@@ -41,6 +43,31 @@ def _reports(n: int) -> float:
     for i in range(n):
         report(("bench", i / n))
     return (time.perf_counter() - t0) / n
+
+
+def _by_hand(ex: Executor, n: int) -> None:
+    """The loop run_tasks had before cdrr_pin.drive: submit all, wait, collect."""
+    pending = {ex.submit(_echo, i) for i in range(n)}
+    while pending:
+        finished, pending = ex.wait(pending, timeout=0.2)
+        for h in finished:
+            ex.result(h)
+
+
+def _loops(n: int, repeats: int) -> tuple[list[float], list[float]]:
+    """Wall times [s] of n trivial tasks on 2 workers, by drive() and by hand, alternated."""
+    driven: list[float] = []
+    by_hand: list[float] = []
+    with LocalExecutor(2) as ex:
+        _by_hand(ex, 4)  # both workers started
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            drive(ex, ((_echo, i, i) for i in range(n)), lambda k, v: None, in_flight=n)
+            driven.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            _by_hand(ex, n)
+            by_hand.append(time.perf_counter() - t0)
+    return driven, by_hand
 
 
 def percentile(values: list[float], q: float) -> float:
@@ -76,6 +103,8 @@ def main(argv: list[str] | None = None) -> int:
             send.append(time.perf_counter() - t0)
         per_report = ex.result(ex.submit(_reports, 200))
         reported = len(ex.drain())
+    n_loop = 10 if args.quick else 200
+    driven, by_hand = _loops(n_loop, 2 if args.quick else 7)
 
     load = os.getloadavg()
     print(f"executor overheads (local worker processes), load {load[0]:.2f} {load[1]:.2f}")
@@ -84,6 +113,8 @@ def main(argv: list[str] | None = None) -> int:
         ("worker start-up (submit -> first result) [s]", startup),
         ("round trip of a trivial task [ms]", [1e3 * x for x in trip]),
         (f"send a 10 s reference ({plan.nbytes / 1e6:.1f} MB) [ms]", [1e3 * x for x in send]),
+        (f"{n_loop} tasks on 2 workers, drive() [ms]", [1e3 * x for x in driven]),
+        (f"{n_loop} tasks on 2 workers, by hand [ms]", [1e3 * x for x in by_hand]),
     ]
     for name, values in rows:
         print(
@@ -92,6 +123,8 @@ def main(argv: list[str] | None = None) -> int:
         )
     name = "one progress report from a task [us]"
     print(f"{name:<44} {1e6 * per_report:>10.2f} {'':>10} {reported:>5d}")
+    ratio = statistics.median(driven) / statistics.median(by_hand)
+    print(f"drive() / hand-written loop, medians: {ratio:.2f}")
     return 0
 
 

@@ -448,6 +448,22 @@ def test_cli_on_a_finished_sweep_prints_the_summary(local_run, tmp_path, capsys)
     assert (tmp_path / "out" / "metrics_vs_disturbance_amplitude.png").stat().st_size > 0
 
 
+def _interrupted_at_the_third(task) -> dict:
+    if task.key.startswith("000001_"):  # sample 1: the third run of two controllers each
+        raise KeyboardInterrupt
+    return stub_record(task)
+
+
+def test_an_interrupt_stores_what_finished_and_says_interrupted(small, tmp_path):
+    # inline, the third run is interrupted as it is submitted; the two before are stored
+    outcome = run_sweep(
+        small, tmp_path, InlineExecutor(), progress=False, task_fn=_interrupted_at_the_third
+    )
+    assert outcome.interrupted and not outcome.complete
+    assert outcome.executed == [task_key(0, c) for c in small.controllers]
+    assert sorted(p.stem for p in (tmp_path / "runs").glob("*.json")) == sorted(outcome.executed)
+
+
 def test_sweep_progress_moved_to_the_one_display():
     with pytest.raises(NameMoved, match=r"cdrr_pin\.progress\.RunProgress"):
         from cdrr_pin.sweep import SweepProgress  # noqa: F401

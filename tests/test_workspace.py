@@ -293,6 +293,28 @@ def test_map_through_a_local_executor_gives_the_same_numbers(paper_robot) -> Non
     assert sorted(seen) == [10, 20, 27]
 
 
+def test_an_interrupt_during_a_map_abandons_its_executor(paper_robot) -> None:
+    from hostile_inputs import InlineExecutor
+
+    class Recording(InlineExecutor):
+        abandoned = False
+
+        def abandon(self) -> None:
+            self.abandoned = True
+
+    calls: list[int] = []
+
+    def progress(done: int, total: int) -> None:
+        calls.append(done)
+        if len(calls) == 2:  # as the second of the three chunks comes back
+            raise KeyboardInterrupt
+
+    ex = Recording()
+    with pytest.raises(KeyboardInterrupt):
+        workspace_map(paper_robot, grid=3, chunk=10, executor=ex, progress=progress)
+    assert ex.abandoned and len(calls) == 2  # the "abandon" policy of cdrr_pin.drive
+
+
 def test_workspace_cli_writes_maps_and_figures(tmp_path, capsys) -> None:
     from cdrr_pin.cli import main
     from cdrr_pin.paper.scenario import paper_scenario_path
