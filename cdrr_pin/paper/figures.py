@@ -46,104 +46,52 @@ def make_figures(
             plans[0], plans[1], plans[2], plans[3], out / "fig02_jla_joint_paths.png"
         )
     )
-    jobs = [
+    nominal, perturbed = {"Lyapunov": lyap0}, {"Lyapunov": lyap}
+    ctl_pair = {"CTL": ctl, "CTL + compensation": comp}
+    comp_lyap = {"CTL + compensation": comp, "Lyapunov": lyap}
+    panels = {  # panel → (plot, the title's end); the file is named "{figure}_{panel}.png"
+        "joints": (plot_joints, "joint angles"),
+        "hand_path": (plot_hand_path, "hand path"),
+        "errors": (plot_errors, "hand errors"),
+        "forces": (plot_forces, "cable forces"),
+    }
+    jobs = [  # (figure, panel, results, title)
         (
-            "fig04a_lyapunov_nominal_joints.png",
-            plot_joints,
-            {"Lyapunov": lyap0},
-            "Fig. 4(a) Lyapunov, no uncertainty/disturbance: joint angles",
-            (),
+            "fig04a_lyapunov_nominal",
+            "joints",
+            nominal,
+            "Fig. 4(a) Lyapunov, no uncertainty/disturbance",
         ),
+        ("fig04b_lyapunov_nominal", "hand_path", nominal, "Fig. 4(b) Lyapunov, nominal"),
+        ("fig05_lyapunov_nominal", "forces", nominal, "Fig. 5 Lyapunov, nominal"),
         (
-            "fig04b_lyapunov_nominal_hand_path.png",
-            plot_hand_path,
-            {"Lyapunov": lyap0},
-            "Fig. 4(b) Lyapunov, nominal: hand path",
-            None,
+            "fig06a_lyapunov_perturbed",
+            "joints",
+            perturbed,
+            "Fig. 6(a) Lyapunov with uncertainty and disturbance",
         ),
+        ("fig06b_lyapunov_perturbed", "hand_path", perturbed, "Fig. 6(b) Lyapunov, perturbed"),
+        ("fig07_lyapunov_perturbed", "forces", perturbed, "Fig. 7 Lyapunov, perturbed"),
+        ("fig09_ctl", "joints", ctl_pair, "Fig. 9 computed-torque-like with/without compensation"),
+        ("fig10_ctl", "errors", ctl_pair, "Fig. 10 computed-torque-like with/without compensation"),
+        ("fig11_ctl", "forces", ctl_pair, "Fig. 11 computed-torque-like with/without compensation"),
+        ("fig12_comp_vs_lyapunov", "joints", comp_lyap, "Fig. 12 CTL + compensation vs Lyapunov"),
         (
-            "fig05_lyapunov_nominal_forces.png",
-            plot_forces,
-            {"Lyapunov": lyap0},
-            "Fig. 5 Lyapunov, nominal: cable forces",
-            (),
+            "fig13_comp_vs_lyapunov",
+            "hand_path",
+            comp_lyap,
+            "Fig. 13 CTL + compensation vs Lyapunov",
         ),
-        (
-            "fig06a_lyapunov_perturbed_joints.png",
-            plot_joints,
-            {"Lyapunov": lyap},
-            "Fig. 6(a) Lyapunov with uncertainty and disturbance: joint angles",
-            win,
-        ),
-        (
-            "fig06b_lyapunov_perturbed_hand_path.png",
-            plot_hand_path,
-            {"Lyapunov": lyap},
-            "Fig. 6(b) Lyapunov, perturbed: hand path",
-            None,
-        ),
-        (
-            "fig07_lyapunov_perturbed_forces.png",
-            plot_forces,
-            {"Lyapunov": lyap},
-            "Fig. 7 Lyapunov, perturbed: cable forces",
-            win,
-        ),
-        (
-            "fig09_ctl_joints.png",
-            plot_joints,
-            {"CTL": ctl, "CTL + compensation": comp},
-            "Fig. 9 computed-torque-like with/without compensation: joint angles",
-            win,
-        ),
-        (
-            "fig10_ctl_errors.png",
-            plot_errors,
-            {"CTL": ctl, "CTL + compensation": comp},
-            "Fig. 10 computed-torque-like with/without compensation: hand errors",
-            win,
-        ),
-        (
-            "fig11_ctl_forces.png",
-            plot_forces,
-            {"CTL": ctl, "CTL + compensation": comp},
-            "Fig. 11 computed-torque-like with/without compensation: cable forces",
-            win,
-        ),
-        (
-            "fig12_comp_vs_lyapunov_joints.png",
-            plot_joints,
-            {"CTL + compensation": comp, "Lyapunov": lyap},
-            "Fig. 12 CTL + compensation vs Lyapunov: joint angles",
-            win,
-        ),
-        (
-            "fig13_comp_vs_lyapunov_hand_path.png",
-            plot_hand_path,
-            {"CTL + compensation": comp, "Lyapunov": lyap},
-            "Fig. 13 CTL + compensation vs Lyapunov: hand path",
-            None,
-        ),
-        (
-            "fig14_comp_vs_lyapunov_errors.png",
-            plot_errors,
-            {"CTL + compensation": comp, "Lyapunov": lyap},
-            "Fig. 14 CTL + compensation vs Lyapunov: hand errors",
-            win,
-        ),
-        (
-            "fig15_comp_vs_lyapunov_forces.png",
-            plot_forces,
-            {"CTL + compensation": comp, "Lyapunov": lyap},
-            "Fig. 15 CTL + compensation vs Lyapunov: cable forces",
-            win,
-        ),
+        ("fig14_comp_vs_lyapunov", "errors", comp_lyap, "Fig. 14 CTL + compensation vs Lyapunov"),
+        ("fig15_comp_vs_lyapunov", "forces", comp_lyap, "Fig. 15 CTL + compensation vs Lyapunov"),
     ]
     fn: Any
-    for name, fn, data, title, windows in jobs:
-        if windows is None:
+    for figure, panel, data, head in jobs:
+        fn, what = panels[panel]
+        name, title = f"{figure}_{panel}.png", f"{head}: {what}"
+        if panel == "hand_path":  # 3-D: no time axis to shade
             written.append(fn(data, out / name, title))
-        else:
-            written.append(fn(data, out / name, title, windows))
+        else:  # the nominal runs have no uncertainty or disturbance window
+            written.append(fn(data, out / name, title, () if data is nominal else win))
     log(f"wrote {len(written)} figures")
     return written
