@@ -12,13 +12,14 @@ import os
 import socket
 import time
 import traceback
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from cdrr_pin.control import defaults
+from cdrr_pin.planning import JointTrajectory
 from cdrr_pin.scenario.config import CaseSpec, ControllerSpec, Scenario
 from cdrr_pin.scenario.prepare import PreparedCase, prepare
-from cdrr_pin.scenario.runner import case_metrics
+from cdrr_pin.scenario.runner import case_metrics, plan_key
 from cdrr_pin.schema.simulation import Uncertainty, Window
 from cdrr_pin.sweep.config import Sweep
 
@@ -31,13 +32,17 @@ class SweepTask:
     """One run: sample ``index`` of ``sweep`` with the controller ``controller``.
 
     ``parameters`` are the sample's drawn values (from :func:`~cdrr_pin.sweep.samples.
-    sample_parameters`); they travel with the task so a worker needs no generator.
+    sample_parameters`); they travel with the task so a worker needs no generator. ``plan``
+    is the base scenario's reference, planned once by the caller: the run uses it when its
+    varied scenario has the same plan key (the parameters do not move the motion), and
+    plans its own otherwise.
     """
 
     sweep: Sweep
     index: int
     controller: str
     parameters: dict[str, float]
+    plan: JointTrajectory | None = field(default=None, compare=False, repr=False)
 
     @property
     def key(self) -> str:
@@ -106,7 +111,14 @@ def prepare_task(task: SweepTask) -> PreparedCase:
     Raises:
         CdrrError: The run cannot be built or fails a check (see :func:`prepare`).
     """
-    return prepare(vary(task.sweep, task.parameters), task_case(task), task.sweep.allocator)
+    scenario, case = vary(task.sweep, task.parameters), task_case(task)
+    plans = None if task.plan is None else {plan_key(sweep_base(task.sweep), case): task.plan}
+    return prepare(scenario, case, task.sweep.allocator, plans=plans)
+
+
+def sweep_base(sweep: Sweep) -> Scenario:
+    """The base scenario as a sweep runs it (its ``duration``, no sample's values)."""
+    return vary(sweep, {})
 
 
 def _plain(value: Any) -> Any:
