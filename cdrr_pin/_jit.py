@@ -191,7 +191,7 @@ COMPILING_NOTICE = "cdrr-pin: compiling kernels, first run only (they are cached
 _noticed: list[bool] = []
 
 
-def _notice_compiling() -> None:
+def notice_compiling() -> None:
     """Say once, on a terminal, that the kernels compile (a cache miss: seconds, not ms)."""
     if _noticed:
         return
@@ -210,7 +210,7 @@ class KernelCache(FunctionCache):
         """The cached machine code for ``sig``; on a miss (numba compiles next), the notice."""
         found = super().load_overload(sig, target_context)
         if found is None:
-            _notice_compiling()
+            notice_compiling()
         return found
 
 
@@ -282,6 +282,25 @@ def kernel(fn: F) -> F:
             )
         _uncached.append(fn.__qualname__)
     return cast(F, dispatcher)
+
+
+def is_cached(fn: Any, *example: Any) -> bool:
+    """Whether kernel ``fn``'s machine code for the argument types of ``example`` is compiled in
+    this process or in its cache on disk (read from the cache's index only: nothing loaded).
+    False for a kernel without a cache; True with ``NUMBA_DISABLE_JIT=1`` (nothing compiles)."""
+    if not hasattr(fn, "py_func"):
+        return True
+    sig = tuple(numba.typeof(a) for a in example)
+    if sig in fn.overloads:
+        return True
+    cache = getattr(fn, "_cache", None)
+    if not isinstance(cache, KernelCache):
+        return False
+    key = cache._index_key(sig, fn.targetctx.codegen())
+    try:
+        return key in cache._cache_file._load_index()
+    except Exception:  # an unreadable index: numba would compile, so say not cached
+        return False
 
 
 def cache_dir(fn: Any) -> str | None:

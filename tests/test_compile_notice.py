@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import os
 
 import pytest
 from numba.core.caching import FunctionCache
@@ -76,3 +77,58 @@ def test_warm_up_binds_the_kernels_the_allocator_may_call(paper_robot, name, opt
     warm_up(controller, alloc, paper_robot, paper.PHI0)
     fields = {"_exact_into", "_exact_into_packed", "_interval_into", "_inputs_ok"}
     assert fields & set(vars(alloc)) == bound
+
+
+def test_is_cached_reads_the_cache_index(tmp_path) -> None:
+    """is_cached is False before numba compiled a signature into an empty cache, True after,
+    and True in a new process from the index on disk (numba's own record of the compile)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np\n"
+        "from cdrr_pin._jit import is_cached\n"
+        "from cdrr_pin.allocation._kernels import linalg\n"
+        "x = np.ones(3)\n"
+        "before = is_cached(linalg.norm, x)\n"
+        "linalg.norm(x)\n"
+        "print(before, is_cached(linalg.norm, x), is_cached(linalg.norm, np.ones(3, np.float32)))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    runs = [
+        subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+        for _ in range(2)
+    ]
+    assert [r.stdout.split() for r in runs] == [
+        ["False", "True", "False"],
+        ["True", "True", "False"],
+    ], [r.stderr for r in runs]
+
+
+def test_row_kernel_waits_for_the_process_compiling_it(monkeypatch) -> None:
+    """A kernel compiled in the background: its first use here waits for that process."""
+    from cdrr_pin.allocation import row_kernels
+
+    class Process:
+        waited = False
+
+        def wait(self) -> int:
+            Process.waited = True
+            return 0
+
+    monkeypatch.setitem(row_kernels._pending, "inputs_ok", Process())
+    row_kernels.row_kernel.cache_clear()
+    fn = row_kernels.row_kernel("inputs_ok")
+    assert Process.waited and "inputs_ok" not in row_kernels._pending
+    import numpy as np
+
+    assert fn(np.eye(2), np.ones(2), 10.0) and not fn(np.eye(2), np.array([1.0, np.nan]), 10.0)
+
+
+def test_nothing_compiles_in_the_background_when_it_is_cached(monkeypatch) -> None:
+    """An entry point already compiled here (or cached) starts no process."""
+    from cdrr_pin.allocation import row_kernels
+
+    monkeypatch.setattr(row_kernels.subprocess, "Popen", None)  # a start would fail loudly
+    row_kernels.row_kernel("exact_into")  # compiled here (or loaded from the cache)
+    assert row_kernels.compile_in_background(("exact_into", "inputs_ok")) == ()

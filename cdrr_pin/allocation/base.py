@@ -19,21 +19,16 @@ The allocators know only matrices and bounds: nothing here imports Pinocchio or 
 
 from __future__ import annotations
 
-import functools
 import math
 import time
-from collections.abc import Callable
 from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cdrr_pin._jit import compiled_for
 from cdrr_pin._moved import moved_getattr
 from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation._kernels import certificate as _certificate
-from cdrr_pin.allocation._kernels import exact as _exact_k
-from cdrr_pin.allocation._kernels import interval as _interval_k
 from cdrr_pin.allocation._kernels import layout as _layout
 from cdrr_pin.allocation._kernels import linalg as _linalg
 from cdrr_pin.allocation.box import BOX_FIELDS, TensionBox, as_box
@@ -46,6 +41,7 @@ from cdrr_pin.allocation.result import (
     new_row,
     view_allocation,
 )
+from cdrr_pin.allocation.row_kernels import row_kernel
 from cdrr_pin.errors import (
     AllocationError,
     InfeasibleTorque,
@@ -58,31 +54,6 @@ _F64 = np.dtype(np.float64)
 _ST = _layout.STATUS
 _RES = _layout.RESIDUAL
 _WIDTH = _layout.WIDTH
-
-
-@functools.cache
-def row_kernel(name: str) -> Callable[..., Any]:
-    """One of ``exact_into``, ``interval_into``, ``inputs_ok``, ``exact_into_packed``, compiled
-    for the row solvers' types (or loaded from numba's cache), on its first use only.
-
-    The row solvers pass only float64 C-contiguous arrays (A and τ checked by
-    :func:`checked_problem` or by :meth:`Allocator.solve_into`, the bounds, weights and
-    multipliers made here), so they call the kernels' machine code without numba's per-call
-    type dispatch (see :func:`cdrr_pin._jit.compiled_for`): about 0.5 µs less per allocation.
-    Each is compiled when an allocator first uses it, not all four at once: with a cold cache
-    the exact method costs most of the compile time, and an allocator whose answers are all
-    certified (OSQP) or in closed form (the interval method) may never need it.
-    """
-    m2, v = np.empty((1, 1)), np.empty(1)
-    if name == "exact_into":
-        return compiled_for(_exact_k.exact_into, m2, v, v, v, v, v, v, True, 0, v)
-    if name == "interval_into":
-        return compiled_for(_interval_k.interval_into, m2, v, v, v, v, v, True, v)
-    if name == "inputs_ok":
-        return compiled_for(_linalg.inputs_ok, m2, v, 1.0)
-    if name == "exact_into_packed":
-        return compiled_for(_exact_k.exact_into_packed, m2, v, m2, v, True, 0, v)
-    raise KeyError(name)
 
 
 class _RowKernel:

@@ -14,6 +14,7 @@ import numpy as np
 
 from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation.result import AllocationRecord
+from cdrr_pin.allocation.row_kernels import compile_in_background
 from cdrr_pin.sim._kernels import applied_into as _applied_into
 from cdrr_pin.sim._kernels import finish_into as _finish_into
 from cdrr_pin.sim._kernels import stage_into as _stage_into
@@ -33,10 +34,13 @@ def warm_up(
 ) -> None:
     """Run every compiled kernel of a simulation step once, on throw-away arrays.
 
-    numba compiles a kernel on its first call in a process (about 5 s for all of them with a
-    cold cache, tens of ms to load them from the cache): this takes that cost out of a timed
-    run, and, called in a parent process before a pool is started, lets the workers load
-    the kernels from the cache instead of compiling them each. The controller and the
+    numba compiles a kernel on its first call in a process (about 30 s of CPU for a paper run's
+    kernels with an empty cache, tens of ms to load them from the cache): this takes that cost
+    out of a timed run, and, called in a parent process before a pool is started, lets the
+    workers load the kernels from the cache instead of compiling them each. Only the row
+    kernels the allocator may call are compiled (``Allocator.row_kernels``); the exact method,
+    when it is not cached, compiles in a second process meanwhile
+    (:func:`cdrr_pin.allocation.row_kernels.compile_in_background`). The controller and the
     allocator are reset afterwards.
     """
     n, m = robot.nv, robot.ncables
@@ -50,23 +54,30 @@ def warm_up(
     # the row kernels this allocator may call, fallbacks too: a step may need them, and a
     # pool's workers then load them from the cache (only these: each costs seconds to compile)
     kernels = getattr(allocator, "row_kernels", None)
-    for name in kernels() if kernels is not None else getattr(allocator, "_KERNEL_FIELDS", ()):
-        getattr(allocator, name)
-    try:
-        tau = controller.torque(0.0, q0, v0, ref[0], ref[1], ref[2])
-        # two rows: the tensions are then a strided view, the loop's array type (numba
-        # compiles per type; a one-row view is C-contiguous, a type the loop never passes)
-        record = AllocationRecord(2, m)
-        _solve_into(allocator)(a_mat, np.asarray(tau, dtype=np.float64), record, 0)
-    finally:
-        controller.reset()
-        allocator.reset()
+    fields = kernels() if kernels is not None else getattr(allocator, "_KERNEL_FIELDS", ())
+    # not in the cache, the exact method compiles in a second process meanwhile (the
+    # allocator's first use of it waits for that process; see allocation.row_kernels)
+    background = {"_" + k for k in compile_in_background(tuple(f[1:] for f in fields))}
+    for name in fields:
+        if name not in background:
+            getattr(allocator, name)
+    # two rows: the tensions are then a strided view, the loop's array type (numba compiles
+    # per type; a one-row view is C-contiguous, a type the loop never passes)
+    record = AllocationRecord(2, m)
     states = np.zeros((1, n))
     _applied_into(a_mat, record.tensions, 0, np.zeros((1, m)), 0, True, states)
     b = np.zeros((6, n))
     coef = np.zeros((2, 6))
     _stage_into(coef, b, 2, zeros, np.empty(n), np.empty(n))
     _finish_into(coef, b, zeros, states, np.zeros((1, n)), 0)
+    try:
+        tau = controller.torque(0.0, q0, v0, ref[0], ref[1], ref[2])
+        _solve_into(allocator)(a_mat, np.asarray(tau, dtype=np.float64), record, 0)
+    finally:
+        controller.reset()
+        allocator.reset()
+        for name in background:  # bound here if the first solve did not need them
+            getattr(allocator, name)
 
 
 def observer(controller: Controller) -> Callable[[FloatArray, FloatArray], None] | None:

@@ -1,0 +1,118 @@
+"""The row solvers' compiled entry points (:func:`row_kernel`), and compiling the largest of
+them in a second process while this one goes on (:func:`compile_in_background`).
+
+With an empty kernel cache (the first run after an installation) the exact method's entry
+point costs most of the compile time (about 20 s of CPU, against about 12 s for every other
+kernel of a paper run together), and numba compiles in one thread. On a machine with two or
+more cores a second Python process compiles it into the shared cache while this process
+compiles the rest; the first use of the kernel here then waits for that process and loads
+the machine code from the cache. The code is the same either way: numba links a kernel
+loaded from the cache exactly as one compiled in the process.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import subprocess
+import sys
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from cdrr_pin import _jit
+from cdrr_pin.allocation._kernels import active_set as _active_set
+from cdrr_pin.allocation._kernels import exact as _exact_k
+from cdrr_pin.allocation._kernels import interval as _interval_k
+from cdrr_pin.allocation._kernels import least_wrench_error as _lwe
+from cdrr_pin.allocation._kernels import linalg as _linalg
+
+BACKGROUND = frozenset({"exact_into", "exact_into_packed"})
+"""The entry points worth a process of their own when they are not in the cache."""
+
+_pending: dict[str, subprocess.Popen[bytes]] = {}  # name -> the process compiling it
+
+
+def _parts(name: str) -> tuple[tuple[Callable[..., Any], tuple[Any, ...]], ...]:
+    """Kernels that the exact method calls late in its body, with its argument types: this
+    process compiles them while the other is busy with the active-set QP (about 13 s of its
+    20), so that the other finds them in the cache (the work is then shared about evenly)."""
+    if name not in BACKGROUND:
+        return ()
+    m2, v = np.empty((1, 1)), np.empty(1)
+    return ((_lwe.least_wrench_error, (m2, v, v, v, v)), (_active_set.cold_start, (m2, v, v, v, v)))
+
+
+def _example(name: str) -> tuple[Callable[..., Any], tuple[Any, ...]]:
+    """The kernel behind entry point ``name`` and example arguments of the row solvers' types."""
+    m2, v = np.empty((1, 1)), np.empty(1)
+    if name == "exact_into":
+        return _exact_k.exact_into, (m2, v, v, v, v, v, v, True, 0, v)
+    if name == "interval_into":
+        return _interval_k.interval_into, (m2, v, v, v, v, v, True, v)
+    if name == "inputs_ok":
+        return _linalg.inputs_ok, (m2, v, 1.0)
+    if name == "exact_into_packed":
+        return _exact_k.exact_into_packed, (m2, v, m2, v, True, 0, v)
+    raise KeyError(name)
+
+
+@functools.cache
+def row_kernel(name: str) -> Callable[..., Any]:
+    """One of ``exact_into``, ``interval_into``, ``inputs_ok``, ``exact_into_packed``, compiled
+    for the row solvers' types (or loaded from numba's cache), on its first use only.
+
+    The row solvers pass only float64 C-contiguous arrays (A and τ checked by
+    :func:`~cdrr_pin.allocation.base.checked_problem` or by ``Allocator.solve_into``, the
+    bounds, weights and multipliers made by the allocator), so they call the kernels' machine
+    code without numba's per-call type dispatch (see :func:`cdrr_pin._jit.compiled_for`):
+    about 0.5 µs less per allocation. Each is compiled when an allocator first uses it, not
+    all four at once: with a cold cache the exact method costs most of the compile time, and
+    an allocator whose answers are all certified (OSQP) or in closed form (the interval
+    method) may never need it. When :func:`compile_in_background` started a process for it,
+    this waits for that process first (if it failed, the kernel compiles here).
+    """
+    fn, example = _example(name)
+    process = _pending.pop(name, None)
+    if process is not None:
+        process.wait()
+    return _jit.compiled_for(fn, *example)
+
+
+def compile_in_background(names: tuple[str, ...]) -> tuple[str, ...]:
+    """Start a process compiling the :data:`BACKGROUND` entry points among ``names`` that are
+    neither compiled here nor in the cache (at most one process; none on a single core or
+    without a writable cache). Returns the names it compiles: :func:`row_kernel` waits for it.
+    """
+    if (os.cpu_count() or 1) < 2:
+        return ()
+    todo = []
+    for name in names:
+        if name not in BACKGROUND or name in _pending:
+            continue
+        fn, example = _example(name)
+        if _jit.cache_dir(fn) is None or _jit.is_cached(fn, *example):
+            continue
+        todo.append(name)
+    if not todo:
+        return ()
+    code = "from cdrr_pin.allocation.row_kernels import row_kernel\n" + "".join(
+        f"row_kernel({name!r})\n" for name in todo
+    )
+    try:
+        process = subprocess.Popen(
+            [sys.executable, "-c", code],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    except OSError:  # no process to be had: everything compiles here
+        return ()
+    _jit.notice_compiling()
+    for name in todo:
+        _pending[name] = process
+    for name in todo:
+        for fn, example in _parts(name):
+            _jit.compiled_for(fn, *example)
+    return tuple(todo)
