@@ -139,8 +139,7 @@ def test_a_run_of_the_paper_builds_each_case_once_in_the_parent_only(
 
 def test_a_prepared_case_sent_to_a_worker_runs_as_the_loop_built_by_hand() -> None:
     """The checks (first allocation, warm-up) leave the case's objects as built: after a
-    pickle round trip the run equals a Simulation composed by hand from the builders (OSQP
-    sets its problem up on its first solve, the loop's warm-up, in both)."""
+    pickle round trip the run equals a Simulation composed by hand from the builders."""
     s = load_paper_scenario().with_changes(duration=0.5)
     case = s.case("6.1.2_lyapunov")
     prepared, notes = runner.prepare_checked([(case.name, s, case.name, None)], 0.05)

@@ -9,9 +9,9 @@ plan. The :class:`PreparedCase` it returns pickles: it is what a worker process 
 runs (:meth:`PreparedCase.run`); nothing is built again from the scenario there.
 
 The checks before a run (:func:`first_allocation`, :func:`warm`) work on copies of the
-controller and the allocator, so the objects that run start exactly as built: an OSQP
-allocator sets its problem up (scaling, step size) on its first solve, which must be the
-loop's own warm-up, as in a run prepared and simulated in one go.
+controller and the allocator, so the objects that run have seen no call before the loop's own
+warm-up, whatever their ``reset`` keeps (an OSQP allocator keeps its solver, set up on its
+first solve, across a reset).
 """
 
 from __future__ import annotations
