@@ -97,8 +97,10 @@ def compile_in_background(names: tuple[str, ...]) -> tuple[str, ...]:
         todo.append(name)
     if not todo:
         return ()
-    code = "from cdrr_pin.allocation.row_kernels import row_kernel\n" + "".join(
-        f"row_kernel({name!r})\n" for name in todo
+    code = (  # this process's sys.path: the same cdrr_pin, so the same cache folder
+        f"import sys\nsys.path[:] = {sys.path!r}\n"
+        "from cdrr_pin.allocation.row_kernels import row_kernel\n"
+        + "".join(f"row_kernel({name!r})\n" for name in todo)
     )
     try:
         process = subprocess.Popen(
