@@ -246,3 +246,24 @@ def test_mujoco_plant_refuses_euler_and_reports_divergence(
     with pytest.raises(SimulationDiverged, match=r"non-finite state|joint rate above"):
         sim.run(duration=0.5)
     assert "unstable" in (tmp_path / "MUJOCO_LOG.TXT").read_text()  # MuJoCo saw it too
+
+
+def test_a_mujoco_case_runs_in_a_worker_process_as_in_this_one(short_paper_study):
+    """The prepared case a worker receives holds the MuJoCo plant: it pickled the mujoco module
+    and ``run --workers 2`` of a MuJoCo scenario failed with "cannot pickle 'module' object".
+    Run in a worker process, the case gives the bits of the same case simulated here."""
+    from cdrr_pin.executor import LocalExecutor
+    from cdrr_pin.scenario.runner import run_cases, simulate
+
+    s = short_paper_study[0].changed("simulation", plant="mujoco")
+    name = "6.1.2_lyapunov"
+    here = simulate(s, s.case(name), duration=0.05)
+    with LocalExecutor(1) as ex:
+        done = run_cases(
+            s, [name], duration=0.05, executor=ex, keep_results=True, log=lambda line: None
+        )
+    there = done[name].result
+    assert there is not None and there.meta["plant"].startswith("MuJoCo")
+    assert there.q.shape == here.q.shape == (501, 3)
+    for field in ("q", "v", "tensions", "tau_cmd"):
+        np.testing.assert_array_equal(getattr(there, field), getattr(here, field))

@@ -122,6 +122,17 @@ class MujocoPlant(Plant):
             int(self._mujoco.mjtWarning.mjWARN_BADQPOS),
         ]
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled without the ``mujoco`` module (a worker process imports its own); the
+        models and their data pickle themselves."""
+        state = self.__dict__.copy()
+        del state["_mujoco"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._mujoco = _import_mujoco()
+
     def describe(self) -> str:
         cables = ", elastic tendons, locked winches" if self.cables == "elastic" else ""
         return f"MuJoCo {self._mujoco.__version__} RK4{cables}, {self.schedule.describe()}"
