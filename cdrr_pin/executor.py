@@ -206,7 +206,10 @@ class LocalExecutor(Executor):
                     data = pickle.dumps((fn, arg), protocol=pickle.HIGHEST_PROTOCOL)
                 except Exception as exc:
                     fut.set_exception(
-                        InvalidArgument(f"cannot send {fn!r} to a worker process: {exc}")
+                        InvalidArgument(
+                            f"cannot send {label!r} ({getattr(fn, '__qualname__', fn)}) to a "
+                            f"worker process: {type(exc).__name__}: {exc}"
+                        )
                     )
                     continue
                 del fn, arg

@@ -5,7 +5,9 @@ from __future__ import annotations
 import io
 import os
 import signal
+import threading
 import time
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -68,6 +70,10 @@ def test_a_task_that_cannot_travel_is_named():
         with pytest.raises(InvalidArgument, match="cannot send"):
             ex.result(ex.submit(lambda x: x, 1))
         assert ex.result(ex.submit(_square, 4)) == 16
+        # a case's task names the case (its key), not only the function that runs it
+        job = SimpleNamespace(key="6.1.1_lyapunov", plant=threading.Lock())
+        with pytest.raises(InvalidArgument, match=r"cannot send '6\.1\.1_lyapunov' \(_square\)"):
+            ex.result(ex.submit(_square, job))
 
 
 def test_a_dying_worker_is_named_and_replaced():
