@@ -162,6 +162,18 @@ def test_progress_shows_simulated_time_within_a_case_and_the_cases(short):
     assert half._bar.n == pytest.approx(0.3) and half.done == 1
 
 
+def test_a_case_that_diverges_in_a_worker_is_named(short):
+    """The loop's SimulationDiverged names the step and the time; raised by one of several
+    cases run in worker processes it did not say which case (nor which file)."""
+    from cdrr_pin.errors import SimulationDiverged
+
+    s = short.changed("disturbance", amplitude=1e6)  # [N] on every cable from t = 0.1 s
+    with LocalExecutor(1) as ex, pytest.raises(SimulationDiverged) as caught:
+        run_cases(s, ["lyapunov"], executor=ex, log=lambda line: None)
+    assert str(caught.value).startswith("case 'lyapunov' (short.toml): simulation diverged at")
+    assert 0.1 < caught.value.time < 0.2 and caught.value.result is not None
+
+
 def test_progress_is_quiet_off_a_terminal(short):
     stream = io.StringIO()
     bar = RunProgress("short", {"lyapunov": 0.2}, stream=stream)

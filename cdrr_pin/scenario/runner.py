@@ -213,6 +213,7 @@ class _Done:
 
 def _run_job(job: _Job) -> _Done:
     """Simulate one prepared task (in a worker)."""
+    from cdrr_pin.errors import SimulationDiverged
     from cdrr_pin.reporting import report
 
     started = time.perf_counter()
@@ -225,7 +226,11 @@ def _run_job(job: _Job) -> _Done:
             report((key, frac))
 
     p = job.prepared
-    result = p.run(progress)
+    try:
+        result = p.run(progress)
+    except SimulationDiverged as exc:  # the loop's message names the step, not the case
+        exc.args = (f"case {key!r} ({p.scenario.source}): {exc}",)
+        raise
     metrics = case_metrics(p.scenario, result, p.robot)
     wall = time.perf_counter() - started
     return _Done(metrics, wall, result if job.send_result else None)
