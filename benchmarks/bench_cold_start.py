@@ -7,8 +7,8 @@ Three tables, each measured in this run:
    including the kernels it compiled on the way (``incl``) and without them (``excl``), and
    the entry point that triggered it (the outermost kernel being compiled). Only the
    command's own process is seen (a listener on numba's ``"numba:compile"`` event); kernels
-   found in the cache afterwards that it did not compile were compiled by a worker and are
-   listed as such.
+   found in the cache afterwards that it did not compile were compiled by another process (the
+   background compile of the exact method, or a worker) and are listed as such.
 2. **first vs warm**: the command's wall and CPU time (its process and its children) from an
    empty kernel cache, then again with the cache that the first run filled, and the ratios
    first/warm of the same sitting (the issue's target: ≤ 1.5× wall).
@@ -153,7 +153,7 @@ def kernel_table(argv: list[str], tmp: Path) -> list[str]:
         lines.append(f"  entry point {name.replace('cdrr_pin.', ''):<50} {t:7.2f} s")
     seen = {(".".join(r["kernel"].split(".")[-2:]), r["sig"]) for r in rows}
     elsewhere = sorted(_cached_signatures(cache) - seen)
-    lines.append(f"compiled by another process (a worker): {len(elsewhere)}")
+    lines.append(f"compiled by another process (background compile or worker): {len(elsewhere)}")
     lines.extend(f"  {name} {sig}" for name, sig in elsewhere)
     return lines
 
