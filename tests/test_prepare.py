@@ -211,3 +211,38 @@ def test_a_sweeps_runs_reuse_the_plan_of_its_base_and_record_the_same_numbers(
     assert counts["build_trajectory"] == 0
     assert shipped["status"] == alone["status"] == "ok"
     assert shipped["metrics"] == alone["metrics"]
+
+
+def test_an_optimal_motion_is_planned_for_each_patients_cable_set(monkeypatch) -> None:
+    """An optimal motion's controls are the tensions: it depends on the cable set. Two patients
+    with the same body and different cable sets shared one plan (the plan key had the body
+    only), so the second case ran the motion optimised for the other's cables."""
+    import dataclasses
+
+    from cdrr_pin.scenario.config import load_scenario
+    from cdrr_pin.schema.motion import Optimal
+
+    root = Path(__file__).resolve().parents[1] / "cdrr_pin" / "scenario"
+    s = load_scenario(root / "assist_as_needed.toml")
+    patients = dict(s.patients)  # small_weak and small_spastic: one body (1.55 m, 52 kg)
+    assert patients["small_weak"].body == patients["small_spastic"].body
+    patients["small_spastic"] = dataclasses.replace(
+        patients["small_spastic"], cables=str(root / "patient_large.cables.toml")
+    )
+    s = s.with_changes(patients=patients).changed(
+        "trajectory", path="optimal", optimal=Optimal(reference="cross_body_reach")
+    )
+    planned_for = []
+    jla = s.changed("trajectory", path="cross_body_reach")
+
+    def optimal(scenario: Any, robot: Any, dt: float) -> Any:  # the optimiser, stood in for
+        planned_for.append(robot.cables)
+        return motion.build_trajectory(jla, robot, dt)
+
+    monkeypatch.setattr(motion, "optimal_trajectory", optimal)
+    plans: prepare_module.Plans = {}
+    a = prepare_module.prepare(s, "small_weak_aan", plans=plans)
+    b = prepare_module.prepare(s, "small_spastic_aan", plans=plans)
+    assert a.robot.cables != b.robot.cables
+    assert planned_for == [a.robot.cables, b.robot.cables]
+    assert a.plan is not b.plan
