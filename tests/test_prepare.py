@@ -246,3 +246,16 @@ def test_an_optimal_motion_is_planned_for_each_patients_cable_set(monkeypatch) -
     assert a.robot.cables != b.robot.cables
     assert planned_for == [a.robot.cables, b.robot.cables]
     assert a.plan is not b.plan
+
+
+def test_a_case_made_in_python_with_an_unknown_controller_or_patient_is_named() -> None:
+    """prepare() of a CaseSpec that is not the file's: an unknown controller label was a bare
+    KeyError, an unknown patient was dropped silently (the case ran on the URDF's arm)."""
+    from cdrr_pin.errors import ScenarioError
+    from cdrr_pin.scenario.config import CaseSpec
+
+    s = load_paper_scenario()
+    with pytest.raises(ScenarioError, match=r"'x' names no controller.*'lyapnov'; controllers: "):
+        prepare_module.prepare(s, CaseSpec("x", "lyapnov"), duration=0.01)
+    with pytest.raises(ScenarioError, match=r"'y' names no patient.*'bob'; patients: none"):
+        prepare_module.prepare(s, CaseSpec("y", "lyapunov", patient="bob"), duration=0.01)

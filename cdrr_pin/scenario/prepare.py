@@ -137,6 +137,8 @@ def prepare(
     s = scenario
     spec = s.case(case) if isinstance(case, str) else case
     resolved = s.resolved(spec)
+    if resolved not in s.cases:  # a case made in Python: the file's rules were not applied
+        _check_case(s, resolved)
     robot = build_robot(s, resolved) if robot is None else robot
     q0 = initial_configuration(s, robot)
     check_size(s, robot, duration)
@@ -177,6 +179,31 @@ def prepare(
         plan,
         simulation,
     )
+
+
+def _check_case(s: Scenario, case: CaseSpec) -> None:
+    """A case that is not one of the scenario's names its controller and its patient there.
+
+    Raises:
+        ScenarioError: An unknown controller label or patient (naming both lists).
+    """
+    from cdrr_pin.errors import ScenarioError
+
+    if case.controller not in s.controllers:
+        raise ScenarioError(
+            s.source,
+            "controllers",
+            f"case {case.name!r} names no controller of the scenario: {case.controller!r}; "
+            f"controllers: {', '.join(s.controllers)}",
+        )
+    if case.patient is not None and case.patient not in s.patients:
+        known = ", ".join(s.patients) or "none ([patients.NAME] tables)"
+        raise ScenarioError(
+            s.source,
+            "patients",
+            f"case {case.name!r} names no patient of the scenario: {case.patient!r}; "
+            f"patients: {known}",
+        )
 
 
 def first_allocation(p: PreparedCase) -> tuple[FloatArray, Allocation]:
