@@ -34,6 +34,7 @@ import subprocess
 import sys
 import threading
 import uuid
+import warnings
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Collection
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Future
@@ -411,7 +412,11 @@ class DaskExecutor(Executor):
         self._workers = len(threads)
 
     def submit(self, fn: Callable[[Any], Any], arg: Any) -> Any:
-        return self.client.submit(_dask_task, (fn, arg, self._queue_name), pure=False)
+        # a prepared case (its plan: 17 MiB for the paper's 10 s at 0.1 ms) travels with its
+        # task by design; distributed's advice on large graphs is not the user's to act on
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", "Sending large graph", UserWarning)
+            return self.client.submit(_dask_task, (fn, arg, self._queue_name), pure=False)
 
     def wait(self, handles: Collection[Any], timeout: float) -> tuple[set[Any], set[Any]]:
         try:

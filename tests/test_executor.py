@@ -174,6 +174,25 @@ def test_a_case_that_diverges_in_a_worker_is_named(short):
     assert 0.1 < caught.value.time < 0.2 and caught.value.result is not None
 
 
+def test_a_large_task_goes_to_a_dask_cluster_without_distributeds_warning():
+    """A prepared case carries its plan (17 MiB for the paper's): ``run --scheduler`` printed
+    distributed's "UserWarning: Sending large graph of size 17.14 MiB ..." for each case."""
+    import warnings
+
+    import distributed
+
+    big = np.arange(1_500_000, dtype=np.float64)  # 12 MB, above distributed's 10 MB threshold
+    with (
+        distributed.LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        with DaskExecutor(client=client) as ex, warnings.catch_warnings():
+            warnings.simplefilter("error")  # any warning fails the test
+            assert ex.result(ex.submit(np.sum, big)) == 1_500_000 * 1_499_999 / 2
+
+
 def test_progress_is_quiet_off_a_terminal(short):
     stream = io.StringIO()
     bar = RunProgress("short", {"lyapunov": 0.2}, stream=stream)
