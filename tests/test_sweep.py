@@ -464,6 +464,34 @@ def test_an_interrupt_stores_what_finished_and_says_interrupted(small, tmp_path)
     assert sorted(p.stem for p in (tmp_path / "runs").glob("*.json")) == sorted(outcome.executed)
 
 
+def test_an_interrupt_while_a_record_is_stored_keeps_that_record(small, tmp_path, monkeypatch):
+    """Ctrl-C in the middle of storing the first record: the record is written whole, then the
+    sweep stops as interrupted (before, the interrupt left the write and the run was lost)."""
+    from cdrr_pin.sweep.store import ResultStore
+
+    real_write = ResultStore.write
+    calls: list[str] = []
+
+    def write_interrupted(self, record):
+        calls.append(record["key"])
+        if len(calls) == 1:
+            os.kill(os.getpid(), signal.SIGINT)  # arrives while the record is being written
+            for _ in range(1000):  # many bytecodes: where an unheld signal acts
+                sum(range(100))
+        return real_write(self, record)
+
+    monkeypatch.setattr(ResultStore, "write", write_interrupted)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # even if inherited off
+    try:
+        outcome = run_sweep(small, tmp_path, InlineExecutor(), progress=False, task_fn=stub_record)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert outcome.interrupted and not outcome.complete
+    assert outcome.executed[:1] == calls[:1]
+    stored = sorted(p.stem for p in (tmp_path / "runs").glob("*.json"))
+    assert calls[0] in stored and stored == sorted(outcome.executed)
+
+
 def test_sweep_progress_moved_to_the_one_display():
     with pytest.raises(NameMoved, match=r"cdrr_pin\.progress\.RunProgress"):
         from cdrr_pin.sweep import SweepProgress  # noqa: F401

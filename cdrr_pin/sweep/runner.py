@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from cdrr_pin._interrupts import signals_held
 from cdrr_pin._lock import FolderLock
 from cdrr_pin._moved import moved_getattr
 from cdrr_pin.drive import drive
@@ -197,14 +198,16 @@ def _run_sweep(
     def store_done(task: SweepTask, record: dict[str, Any]) -> None:
         # run_task turns every failure of a run into a record; an exception from the executor
         # is the infrastructure's (a worker died, the cluster went away): stop, store nothing.
-        store.write(record)
-        outcome.executed.append(task.key)
-        outcome.simulated += float(record.get("simulated", 0.0))
-        failed = record.get("status") != "ok"
-        if failed:
-            outcome.failed.append(task.key)
-        if bar is not None:
-            bar.finish(task.key, failed=failed)
+        # A Ctrl-C while a record is stored and counted acts after: the finished run is kept.
+        with signals_held():
+            store.write(record)
+            outcome.executed.append(task.key)
+            outcome.simulated += float(record.get("simulated", 0.0))
+            failed = record.get("status") != "ok"
+            if failed:
+                outcome.failed.append(task.key)
+            if bar is not None:
+                bar.finish(task.key, failed=failed)
 
     def finishing(running: int) -> None:
         if bar is not None:
