@@ -296,8 +296,8 @@ def is_cached(fn: Any, *example: Any) -> bool:
     cache = getattr(fn, "_cache", None)
     if not isinstance(cache, KernelCache):
         return False
-    key = cache._index_key(sig, fn.targetctx.codegen())
-    try:
+    try:  # numba's private cache API: if it changes, say not cached (numba then compiles)
+        key = cache._index_key(sig, fn.targetctx.codegen())
         return key in cache._cache_file._load_index()
     except Exception:  # an unreadable index: numba would compile, so say not cached
         return False

@@ -130,5 +130,6 @@ def test_nothing_compiles_in_the_background_when_it_is_cached(monkeypatch) -> No
     from cdrr_pin.allocation import row_kernels
 
     monkeypatch.setattr(row_kernels.subprocess, "Popen", None)  # a start would fail loudly
+    monkeypatch.setattr(row_kernels.os, "cpu_count", lambda: 4)  # a 1-core machine never starts one
     row_kernels.row_kernel("exact_into")  # compiled here (or loaded from the cache)
     assert row_kernels.compile_in_background(("exact_into", "inputs_ok")) == ()

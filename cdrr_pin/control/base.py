@@ -7,6 +7,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from cdrr_pin._types import FloatArray
+from cdrr_pin.control._params import to_json
 
 
 class Controller(ABC):
@@ -82,7 +83,7 @@ class Controller(ABC):
         floats: the JSON-serialisable record that :meth:`params` returns."""
         out: dict[str, object] = {"name": self.name}
         for key, value in values.items():
-            out[key] = value.tolist() if isinstance(value, np.ndarray) else value
+            out[key] = to_json(value) if isinstance(value, np.ndarray) else value
         return out
 
     def __repr__(self) -> str:

@@ -46,11 +46,11 @@ if TYPE_CHECKING:
     from cdrr_pin.sim.reference import Trajectory
 
 DT_SEARCH_MAX = 1.0
+"""Upper end of the search for the largest stable step [s] (a loop stable at 1 s reports 1 s)."""
 #: [s] A "stable" step shorter than this is a rounding artefact, not a step: with the loop
 #: unstable in continuous time, ρ(dt) = 1 + O(dt) rounds below 1 for dt near 1e-17 s (seen on
 #: one BLAS and not another), and the bisection would report that as the largest stable step.
 DT_RESOLUTION = 1e-9
-"""Upper end of the search for the largest stable step [s] (a loop stable at 1 s reports 1 s)."""
 
 
 @dataclass(frozen=True)

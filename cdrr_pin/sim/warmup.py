@@ -54,7 +54,7 @@ def warm_up(
     # the row kernels this allocator may call, fallbacks too: a step may need them, and a
     # pool's workers then load them from the cache (only these: each costs seconds to compile)
     kernels = getattr(allocator, "row_kernels", None)
-    fields = kernels() if kernels is not None else getattr(allocator, "_KERNEL_FIELDS", ())
+    fields = kernels() if kernels is not None else ()
     # not in the cache, the exact method compiles in a second process meanwhile (the
     # allocator's first use of it waits for that process; see allocation.row_kernels)
     background = {"_" + k for k in compile_in_background(tuple(f[1:] for f in fields))}
@@ -76,8 +76,10 @@ def warm_up(
     finally:
         controller.reset()
         allocator.reset()
-        for name in background:  # bound here if the first solve did not need them
-            getattr(allocator, name)
+    # bound here if the first solve did not need them (not on the way out of an interrupt:
+    # binding waits for the background compile)
+    for name in background:
+        getattr(allocator, name)
 
 
 def observer(controller: Controller) -> Callable[[FloatArray, FloatArray], None] | None:
