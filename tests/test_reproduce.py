@@ -29,19 +29,25 @@ def short_scenario():
     return load_paper_scenario().changed("metrics", track_from=0.0)
 
 
+def quiet(scenario, **changes):
+    """reproduce()'s arguments for a short, silent run without figures (``changes`` override)."""
+    return (
+        dict(
+            sensitivity=False,
+            figures=False,
+            workers=2,
+            scenario=scenario,
+            log=lambda s: None,
+            show_progress=False,
+        )
+        | changes
+    )
+
+
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory, short_scenario):
     out = tmp_path_factory.mktemp("results")
-    summary = rep.reproduce(
-        out,
-        duration=SHORT,
-        sensitivity=False,
-        figures=True,
-        workers=2,
-        scenario=short_scenario,
-        log=lambda s: None,
-        show_progress=False,
-    )
+    summary = rep.reproduce(out, **quiet(short_scenario, duration=SHORT, figures=True))
     return out, summary
 
 
@@ -100,17 +106,7 @@ def test_figures_are_valid_pngs(reproduced):
 def test_interval_allocator_gives_the_same_tables(reproduced, tmp_path, short_scenario):
     out, _ = reproduced
     osqp = json.loads((out / "metrics.json").read_text())
-    summary = rep.reproduce(
-        tmp_path,
-        allocator="interval",
-        duration=SHORT,
-        sensitivity=False,
-        figures=False,
-        workers=2,
-        scenario=short_scenario,
-        log=lambda s: None,
-        show_progress=False,
-    )
+    summary = rep.reproduce(tmp_path, allocator="interval", **quiet(short_scenario, duration=SHORT))
     for name in rep.PAPER_CASES:
         for key in ("tracking_integral", "tension_integral", "max_tension"):
             assert summary["metrics"][name][key] == pytest.approx(osqp[name][key], rel=1e-6), (
@@ -122,15 +118,7 @@ def test_interval_allocator_gives_the_same_tables(reproduced, tmp_path, short_sc
 
 
 def test_running_twice_overwrites_cleanly(tmp_path, short_scenario):
-    kwargs = dict(
-        duration=0.05,
-        sensitivity=False,
-        figures=False,
-        workers=2,
-        scenario=short_scenario,
-        log=lambda s: None,
-        show_progress=False,
-    )
+    kwargs = quiet(short_scenario, duration=0.05)
     rep.reproduce(tmp_path, **kwargs)
     first = sorted(p.name for p in tmp_path.iterdir())
     rep.reproduce(tmp_path, **kwargs)
@@ -154,16 +142,7 @@ def test_interrupted_run_leaves_no_partial_files(tmp_path, short_scenario, monke
 
     monkeypatch.setattr(rep, "make_figures", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        rep.reproduce(
-            tmp_path,
-            duration=0.05,
-            sensitivity=False,
-            figures=True,
-            workers=2,
-            scenario=short_scenario,
-            log=lambda s: None,
-            show_progress=False,
-        )
+        rep.reproduce(tmp_path, **quiet(short_scenario, duration=0.05, figures=True))
     leftovers = [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]
     assert leftovers == []
     for npz in tmp_path.glob("*.npz"):  # whatever is there is complete
@@ -174,14 +153,7 @@ def test_interrupted_run_leaves_no_partial_files(tmp_path, short_scenario, monke
 def test_a_ctrl_c_between_the_renames_leaves_one_whole_run(tmp_path, short_scenario, monkeypatch):
     """A rerun into a folder holding an earlier run, interrupted after its first .npz rename:
     the signal waits until every file of the new run and its manifest are in place."""
-    kwargs = dict(
-        sensitivity=False,
-        figures=False,
-        workers=2,
-        scenario=short_scenario,
-        log=lambda s: None,
-        show_progress=False,
-    )
+    kwargs = quiet(short_scenario)
     rep.reproduce(tmp_path, duration=0.05, **kwargs)
     old = {p.name: p.read_bytes() for p in tmp_path.glob("*.npz")}
     real_replace = os.replace
@@ -265,15 +237,7 @@ def test_run_command_reports_an_invalid_scenario(tmp_path, capsys):
 
 def test_sensitivity_and_baselines(tmp_path, short_scenario):
     summary = rep.reproduce(
-        tmp_path,
-        duration=0.05,
-        sensitivity=True,
-        baselines=True,
-        figures=False,
-        workers=2,
-        scenario=short_scenario,
-        log=lambda s: None,
-        show_progress=False,
+        tmp_path, baselines=True, **quiet(short_scenario, duration=0.05, sensitivity=True)
     )
     assert set(summary["metrics"]) == set(rep.PAPER_CASES) | set(rep.BASELINE_CASES)
     table = summary["sensitivity"]
