@@ -356,6 +356,11 @@ class WorkerDied(CdrrError, RuntimeError):
         super().__init__(_msg.worker_died(pid, returncode, task))
 
 
+class InternalError(CdrrError, RuntimeError):
+    """A rule inside cdrr-pin was broken: a bug of the library, not of its input. The message
+    says which rule; please report it with the command that raised it."""
+
+
 class ClusterLost(CdrrError, RuntimeError):
     """The connection to the Dask scheduler was lost while tasks ran (it stopped or restarted,
     or the network went away); what was stored before is kept."""

@@ -259,3 +259,49 @@ def test_a_case_made_in_python_with_an_unknown_controller_or_patient_is_named() 
         prepare_module.prepare(s, CaseSpec("x", "lyapnov"), duration=0.01)
     with pytest.raises(ScenarioError, match=r"'y' names no patient.*'bob'; patients: none"):
         prepare_module.prepare(s, CaseSpec("y", "lyapunov", patient="bob"), duration=0.01)
+
+
+def test_run_tasks_gives_each_task_its_own_prepared_case_whatever_the_order_returned(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The prepared cases are matched to the tasks by label: in the reverse order, each task
+    still runs its own case (matched by position, each ran the other's); one missing is an
+    internal error naming it, before anything is submitted."""
+    from cdrr_pin.errors import InternalError
+
+    s = load_paper_scenario().with_changes(duration=0.5)
+    tasks = [runner.Task(n, s, n) for n in ("6.1.1_lyapunov", "6.2.1_computed_torque_like")]
+    checked = runner.prepare_checked
+
+    def reversed_order(*args: Any, **kwargs: Any) -> Any:
+        prepared, notes = checked(*args, **kwargs)
+        return prepared[::-1], notes
+
+    monkeypatch.setattr(runner, "prepare_checked", reversed_order)
+    ex = InProcess({"now": "parent"})
+    results = runner.run_tasks(
+        tasks, duration=0.002, executor=ex, keep_results=True, log=lambda line: None
+    )
+    for t in tasks:
+        run = results[t.key].result
+        assert run is not None and run.meta["case"] == t.case
+        assert run.meta["controller_label"] == s.case(t.case).controller
+
+    def one_dropped(*args: Any, **kwargs: Any) -> Any:
+        prepared, notes = checked(*args, **kwargs)
+        return prepared[1:], notes
+
+    monkeypatch.setattr(runner, "prepare_checked", one_dropped)
+    ex = InProcess({"now": "parent"})
+    with pytest.raises(InternalError, match=r"no case for \['6.1.1_lyapunov'\]"):
+        runner.run_tasks(tasks, duration=0.002, executor=ex, log=lambda line: None)
+    assert ex.args == []
+
+
+def test_run_tasks_refuses_two_tasks_under_one_key() -> None:
+    from cdrr_pin.errors import InvalidArgument
+
+    s = load_paper_scenario()
+    tasks = [runner.Task("a", s, "6.1.1_lyapunov"), runner.Task("a", s, "6.1.2_lyapunov")]
+    with pytest.raises(InvalidArgument, match=r"task key\(s\) 'a' given to more than one task"):
+        runner.run_tasks(tasks, executor=InProcess({"now": "parent"}))

@@ -7,6 +7,7 @@ re-exported here for the callers that import them from the runner.
 
 from __future__ import annotations
 
+import collections
 import math
 import os
 import time
@@ -259,14 +260,15 @@ def run_tasks(
     """
     from cdrr_pin.executor import LocalExecutor
 
-    seen: dict[tuple[int, str, str | None], int] = {}
+    _check_keys_unique(tasks)
+    label: dict[tuple[int, str, str | None], str] = {}  # a check's label: its first task's key
     checks: list[tuple[str, Scenario, str, str | None]] = []
     for t in tasks:
-        k = (id(t.scenario), t.case, t.allocator)
-        if k not in seen:
-            seen[k] = len(checks)
+        if _check_of(t) not in label:
+            label[_check_of(t)] = t.key
             checks.append((t.key, t.scenario, t.case, t.allocator))
     prepared, notes = prepare_checked(checks, duration)
+    by_label = _by_label(prepared, label.values())
     if notes:
         note = (
             f"{len(notes)} case(s) start with an infeasible allocation (recorded as such, "
@@ -304,9 +306,7 @@ def run_tasks(
             progress.update(*item)
 
     def job(t: Task) -> _Job:
-        return _Job(
-            t.key, prepared[seen[(id(t.scenario), t.case, t.allocator)]], t.save or keep_results
-        )
+        return _Job(t.key, by_label[label[_check_of(t)]], t.save or keep_results)
 
     jobs = ((_run_job, job(t), t) for t in tasks)
     try:  # all submitted at once: the workers never wait for this process to store a result
@@ -324,6 +324,48 @@ def run_tasks(
         if progress is not None:
             progress.close()
     return results
+
+
+def _check_of(t: Task) -> tuple[int, str, str | None]:
+    """What a task's check and prepared case depend on: tasks with equal values share them."""
+    return (id(t.scenario), t.case, t.allocator)
+
+
+def _check_keys_unique(tasks: Iterable[Task]) -> None:
+    """Each task has its own key (its result and its ``KEY.npz`` are stored under it).
+
+    Raises:
+        InvalidArgument: A key given to two tasks (named).
+    """
+    from cdrr_pin.errors import InvalidArgument
+
+    counts = collections.Counter(t.key for t in tasks)
+    twice = sorted(k for k, n in counts.items() if n > 1)
+    if twice:
+        raise InvalidArgument(
+            f"run_tasks: task key(s) {', '.join(map(repr, twice))} given to more than one "
+            "task; give each task its own key (its result and KEY.npz are stored under it)"
+        )
+
+
+def _by_label(prepared: list[PreparedCase], labels: Iterable[str]) -> dict[str, PreparedCase]:
+    """The prepared cases by the label each was checked under (:attr:`PreparedCase.name`).
+
+    Raises:
+        InternalError: A label without a prepared case, or two cases under one label
+            (:func:`prepare_checked` returns one case per check, named by its label).
+    """
+    from cdrr_pin.errors import InternalError
+
+    by_label = {p.name: p for p in prepared}
+    missing = [x for x in labels if x not in by_label]
+    if missing or len(by_label) != len(prepared):
+        raise InternalError(
+            f"prepare_checked returned {len(prepared)} case(s) named "
+            f"{sorted(p.name for p in prepared)}; no case for {missing}"
+            + ("" if len(by_label) == len(prepared) else ", and a name given twice")
+        )
+    return by_label
 
 
 def case_durations(tasks: Iterable[Task], duration: float | None = None) -> dict[str, float]:
