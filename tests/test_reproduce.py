@@ -150,6 +150,37 @@ def test_interrupted_run_leaves_no_partial_files(tmp_path, short_scenario, monke
     json.loads((tmp_path / "metrics.json").read_text())
 
 
+@pytest.mark.parametrize("where", ["stage", "run_tasks"])
+def test_the_folder_lock_is_released_however_the_run_ends(
+    tmp_path, short_scenario, monkeypatch, where
+):
+    """A Ctrl-C while the folder is staged or while the cases run, and a refused folder, all
+    release the folder's lock: its file is gone and a second process can take it at once."""
+    from cdrr_pin._lock import LOCK_NAME
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    target = rep.RunFolder if where == "stage" else rep
+    monkeypatch.setattr(target, where, interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        rep.reproduce(tmp_path, **quiet(short_scenario, duration=0.05))
+    assert not (tmp_path / LOCK_NAME).exists()
+    monkeypatch.undo()
+    (tmp_path / "run.json").write_text(json.dumps({"command": "sweep"}))  # a refused folder
+    with pytest.raises(errors.OutputError, match=r"run.json is not a cdrr-pin run manifest"):
+        rep.reproduce(tmp_path, **quiet(short_scenario, duration=0.05))
+    assert not (tmp_path / LOCK_NAME).exists()
+    probe = (
+        "import sys; from cdrr_pin._lock import FolderLock; "
+        "FolderLock(sys.argv[1], 'probe').acquire(); print('locked')"
+    )
+    taken = subprocess.run(
+        [sys.executable, "-c", probe, str(tmp_path)], capture_output=True, text=True, check=False
+    )
+    assert taken.stdout.strip() == "locked", taken.stderr
+
+
 def test_a_ctrl_c_between_the_renames_leaves_one_whole_run(tmp_path, short_scenario, monkeypatch):
     """A rerun into a folder holding an earlier run, interrupted after its first .npz rename:
     the signal waits until every file of the new run and its manifest are in place."""

@@ -351,85 +351,82 @@ def reproduce(
         + (executor.describe() if executor else f"{workers or os.cpu_count()} workers")
     )
     progress = RunProgress("simulating", case_durations(tasks, duration)) if show_progress else None
-    lock = FolderLock(out_dir, "reproduce")  # one writer per folder; released below
-    lock.acquire()
-    try:  # one run per folder: refuses another run's folder before anything runs
+    # one writer per folder (released on the way out, whatever ends the run), one run per
+    # folder: another run's folder is refused before anything runs
+    with FolderLock(out_dir, "reproduce"):
         definition = run_definition("reproduce", s.source, duration or s.duration, alloc_name)
         folder = RunFolder(out_dir, definition)
         staging = folder.stage()
-    except BaseException:
-        lock.release()
-        raise
-    try:
-        done = run_tasks(
-            tasks,
-            out_dir=str(staging),
-            duration=duration,
-            workers=workers,
-            progress=progress,
-            executor=executor,
-            log=log,
-        )
-        metrics: dict[str, dict[str, Any]] = {}
-        for name in case_names:
-            spec = s.case(name)
-            res = done[s.resolved(spec).name]
-            m: dict[str, Any] = dict(res.metrics)
-            m.update(
-                {
-                    "section": name.split("_")[0],
-                    "controller": s.resolved(spec).controller,
-                    "uncertainty": s.resolved(spec).uncertainty,
-                    "disturbance": s.resolved(spec).disturbance,
-                    "npz": f"{name}.npz",
-                    "same_run_as": spec.same_as,
-                }
+        try:
+            done = run_tasks(
+                tasks,
+                out_dir=str(staging),
+                duration=duration,
+                workers=workers,
+                progress=progress,
+                executor=executor,
+                log=log,
             )
-            metrics[name] = m
-        # One staged .npz per case, named after it (the same run under a second name: a hard
-        # link if we can); moved in with tables.txt by folder.commit, signals held.
-        for name in case_names:
-            if s.case(name).same_as:
-                src = staging / f"{s.resolved(s.case(name)).name}.npz"
-                try:
-                    os.link(src, staging / f"{name}.npz")
-                except OSError:
-                    shutil.copyfile(src, staging / f"{name}.npz")
-        tables = paper_tables(metrics)
-        concl = conclusions(metrics)
-        sens = None
-        if variants:
-            sens = sensitivity_table(
-                metrics, [(v, done[f"sensitivity_{i:02d}"].metrics) for i, v in enumerate(variants)]
-            )
-        meta = {"dt": s.simulation.dt, "wall_time": time.perf_counter() - started}
-        text = (
-            tables
-            + "\n\nConclusions as our run gives them:\n"
-            + "\n".join(conclusion_lines(metrics, s.metrics))
-        )
-        if baselines:
-            text += "\n\nAll cases (ours):\n" + metrics_table(
-                {n: done[s.resolved(s.case(n)).name] for n in case_names}
-            )
-        if sens:
-            text += "\n\n" + sens
-        atomic_write_text(staging / "tables.txt", text + "\n")
-        folder.commit(metrics, meta, also=("tables.txt",))  # run.json, metrics.json, merged
-        if figures:
-            loaded = {
-                n: SimResult.load(out_dir / f"{n}.npz")
-                for n in (
-                    "6.1.1_lyapunov",
-                    "6.1.2_lyapunov",
-                    "6.2.1_computed_torque_like",
-                    "6.2.1_computed_torque_like_compensated",
+            metrics: dict[str, dict[str, Any]] = {}
+            for name in case_names:
+                spec = s.case(name)
+                res = done[s.resolved(spec).name]
+                m: dict[str, Any] = dict(res.metrics)
+                m.update(
+                    {
+                        "section": name.split("_")[0],
+                        "controller": s.resolved(spec).controller,
+                        "uncertainty": s.resolved(spec).uncertainty,
+                        "disturbance": s.resolved(spec).disturbance,
+                        "npz": f"{name}.npz",
+                        "same_run_as": spec.same_as,
+                    }
                 )
-            }
-            make_figures(s, out_dir, loaded, log)
-    finally:
-        folder.discard()
-        lock.release()
+                metrics[name] = m
+            # One staged .npz per case, named after it (the same run under a second name: a hard
+            # link if we can); moved in with tables.txt by folder.commit, signals held.
+            for name in case_names:
+                if s.case(name).same_as:
+                    src = staging / f"{s.resolved(s.case(name)).name}.npz"
+                    try:
+                        os.link(src, staging / f"{name}.npz")
+                    except OSError:
+                        shutil.copyfile(src, staging / f"{name}.npz")
+            tables = paper_tables(metrics)
+            concl = conclusions(metrics)
+            sens = None
+            if variants:
+                sens = sensitivity_table(
+                    metrics,
+                    [(v, done[f"sensitivity_{i:02d}"].metrics) for i, v in enumerate(variants)],
+                )
+            meta = {"dt": s.simulation.dt, "wall_time": time.perf_counter() - started}
+            text = (
+                tables
+                + "\n\nConclusions as our run gives them:\n"
+                + "\n".join(conclusion_lines(metrics, s.metrics))
+            )
+            if baselines:
+                text += "\n\nAll cases (ours):\n" + metrics_table(
+                    {n: done[s.resolved(s.case(n)).name] for n in case_names}
+                )
+            if sens:
+                text += "\n\n" + sens
+            atomic_write_text(staging / "tables.txt", text + "\n")
+            folder.commit(metrics, meta, also=("tables.txt",))  # run.json, metrics.json, merged
+            if figures:
+                loaded = {
+                    n: SimResult.load(out_dir / f"{n}.npz")
+                    for n in (
+                        "6.1.1_lyapunov",
+                        "6.1.2_lyapunov",
+                        "6.2.1_computed_torque_like",
+                        "6.2.1_computed_torque_like_compensated",
+                    )
+                }
+                make_figures(s, out_dir, loaded, log)
+        finally:
+            folder.discard()
     log("")
     log(text)
     log(
