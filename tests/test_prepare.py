@@ -305,3 +305,28 @@ def test_run_tasks_refuses_two_tasks_under_one_key() -> None:
     tasks = [runner.Task("a", s, "6.1.1_lyapunov"), runner.Task("a", s, "6.1.2_lyapunov")]
     with pytest.raises(InvalidArgument, match=r"task key\(s\) 'a' given to more than one task"):
         runner.run_tasks(tasks, executor=InProcess({"now": "parent"}))
+
+
+def test_two_controllers_of_one_kind_with_other_options_are_each_warmed(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """warm() keys on the controller's options, not its kind alone (with the kind alone, the
+    second Lyapunov controller, K_P = 45, was never warmed: its kernels were left to the
+    workers); a case with the same controller and allocator is not warmed again."""
+    from cdrr_pin.scenario.config import CaseSpec
+    from cdrr_pin.schema.controllers import ControllerSpec
+
+    s = load_paper_scenario().with_changes(duration=0.5)
+    base = s.controllers["lyapunov"]
+    soft = ControllerSpec(kind="lyapunov", params={**base.params, "kp": 45.0})
+    s = s.with_changes(controllers={**s.controllers, "soft": soft})
+    warmed: list[object] = []
+    monkeypatch.setattr(prepare_module, "_WARM", set())  # as in a new process
+    monkeypatch.setattr(
+        prepare_module, "warm_up", lambda controller, *rest: warmed.append(controller.params())
+    )
+    first = prepare_module.prepare(s, "6.1.1_lyapunov", duration=0.01)
+    other = prepare_module.prepare(s, CaseSpec("soft_case", "soft"), duration=0.01)
+    again = prepare_module.prepare(s, "6.1.2_lyapunov", duration=0.01)  # same controller
+    assert [prepare_module.warm(p) for p in (first, other, again)] == [True, True, False]
+    assert [w["kp"] for w in warmed] == [[90.0] * 3, [45.0] * 3]  # type: ignore[index]

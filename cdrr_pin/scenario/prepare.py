@@ -227,20 +227,20 @@ _WARM: set[tuple[str, ...]] = set()
 
 def warm(p: PreparedCase) -> bool:
     """Compile (or load from numba's cache) the kernels of the case's step in this process, once
-    per controller kind, allocator (with its options) and kind of cable geometry
+    per controller (with its options), allocator (with its options) and kind of cable geometry
     (:func:`~cdrr_pin.sim.warmup.warm_up`, on copies of the controller and the allocator).
 
     Called in the parent before a pool starts, so the workers load the kernels from the cache
-    instead of each compiling them.
+    instead of each compiling them. The controller's options are in the key, not only its
+    kind: none of today's options changes the kernels a controller calls or their argument
+    types (gains are 1-D arrays whether given as one value or one per joint), but an option
+    that did would otherwise leave its kernels to each worker to compile. A warm-up whose
+    kernels are all compiled costs about 10 ms.
 
     Returns:
         Whether it ran (False: these kernels were warm already).
     """
-    key = (
-        p.scenario.controllers[p.case.controller].kind,
-        repr(p.allocator),
-        type(p.robot.cable_geometry).__name__,
-    )
+    key = (repr(p.controller), repr(p.allocator), type(p.robot.cable_geometry).__name__)
     if key in _WARM:
         return False
     controller, alloc = copy.deepcopy((p.controller, p.allocator))
