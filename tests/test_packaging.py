@@ -43,6 +43,33 @@ def test_every_package_folder_is_listed() -> None:
     assert not stale, f"listed in pyproject.toml but no such folder: {stale}"
 
 
+def test_every_data_folder_is_listed() -> None:
+    """A folder of data files inside the package (``cdrr_pin/caspr/models/``) is importable
+    for Python (a namespace package, its name being an identifier): setuptools warns "Package
+    would be ignored" at every ``pip install .`` unless ``packages`` lists it, with its files
+    in package-data under its own name."""
+    pyproject = ROOT / "pyproject.toml"
+    if not pyproject.is_file():
+        pytest.skip("not run from a checkout")
+    config = tomllib.loads(pyproject.read_text())["tool"]["setuptools"]
+    parts = [d.relative_to(ROOT).parts for d in (ROOT / "cdrr_pin").rglob("*") if d.is_dir()]
+    folders = {
+        ".".join(rel)
+        for rel in parts
+        if all(part.isidentifier() and part != "__pycache__" for part in rel)
+        and any(f.is_file() for f in ROOT.joinpath(*rel).iterdir())
+    }
+    missing = sorted(folders - set(config["packages"]))
+    assert not missing, f"add to [tool.setuptools] packages in pyproject.toml: {missing}"
+    nested = sorted(
+        f"{name}: {pattern}"
+        for name, patterns in config["package-data"].items()
+        for pattern in patterns
+        if "/" in pattern
+    )
+    assert not nested, f"give the folder its own package-data entry: {nested}"
+
+
 def test_tests_import_their_helpers_as_ci_does() -> None:
     """tests/ is not a package: pytest puts tests/ itself on sys.path (rootdir-relative
     ``tests.`` imports resolve only from a checkout on sys.path, not in CI's installed run)."""
