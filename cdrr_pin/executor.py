@@ -412,8 +412,9 @@ class DaskExecutor(Executor):
         self._workers = len(threads)
 
     def submit(self, fn: Callable[[Any], Any], arg: Any) -> Any:
-        # a prepared case (its plan: 17 MiB for the paper's 10 s at 0.1 ms) travels with its
-        # task by design; distributed's advice on large graphs is not the user's to act on
+        # run --scheduler: a prepared case (its plan: 17 MiB for the paper's 10 s at 0.1 ms)
+        # travels with its task by design (a sweep's task carries no plan, its worker plans);
+        # distributed's advice on large graphs is not the user's to act on
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", "Sending large graph", UserWarning)
             return self.client.submit(_dask_task, (fn, arg, self._queue_name), pure=False)

@@ -11,7 +11,6 @@ import collections
 import pickle
 import sys
 from collections.abc import Callable, Collection
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -187,30 +186,6 @@ def test_the_papers_disturbance_pickles_and_keeps_its_values() -> None:
     inside = np.array([False, True, True, True, False])
     expected = np.where(inside, 6.0 * np.cos(0.5 * t), 0.0)  # Ω = 6 cos(t/2) N in [8, 9) s
     np.testing.assert_array_equal(got, np.repeat(expected[:, None], 4, axis=1))
-
-
-def test_a_sweeps_runs_reuse_the_plan_of_its_base_and_record_the_same_numbers(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    """The sweep's parent plans its base once; each run takes that plan (the sampled values do
-    not move the motion) and records what it records when it plans its own."""
-    from cdrr_pin.sweep import load_sweep
-    from cdrr_pin.sweep.runner import _warm_up, pending_tasks
-    from cdrr_pin.sweep.task import prepare_task, run_task
-
-    sweep = load_sweep(Path(__file__).parent / "sweeps" / "small.toml")
-    plan = _warm_up(sweep)
-    assert plan is not None
-    task = next(pending_tasks(sweep, set(), plan))
-    alone = run_task(replace(task, plan=None))  # plans in the run, as a task without one
-
-    counts: collections.Counter[str] = collections.Counter()
-    _count(monkeypatch, motion, "build_trajectory", counts, {"now": "parent"})
-    assert prepare_task(task).plan is plan
-    shipped = run_task(pickle.loads(pickle.dumps(task)))
-    assert counts["build_trajectory"] == 0
-    assert shipped["status"] == alone["status"] == "ok"
-    assert shipped["metrics"] == alone["metrics"]
 
 
 def test_an_optimal_motion_is_planned_for_each_patients_cable_set(monkeypatch) -> None:

@@ -22,7 +22,6 @@ from cdrr_pin._lock import FolderLock
 from cdrr_pin._moved import moved_getattr
 from cdrr_pin.drive import drive
 from cdrr_pin.executor import Executor, LocalExecutor
-from cdrr_pin.planning import JointTrajectory
 from cdrr_pin.progress import RunProgress
 from cdrr_pin.sweep.config import Sweep
 from cdrr_pin.sweep.samples import sample_parameters
@@ -58,25 +57,21 @@ class SweepOutcome:
         return self.skipped + len(self.executed) == self.total
 
 
-def _warm_up(sweep: Sweep) -> JointTrajectory | None:
+def _warm_up(sweep: Sweep) -> None:
     """Prepare the base case of each of the sweep's controllers once in this process
-    (:func:`~cdrr_pin.scenario.prepare.prepare`) and compile its kernels
-    (:func:`~cdrr_pin.scenario.prepare.warm`), so that local workers load them from numba's
-    cache instead of each compiling them; return the base's plan, which the runs reuse. A
-    base case that does not prepare is left to its runs, which record why they fail (None)."""
+    (:func:`~cdrr_pin.scenario.prepare.prepare`, which plans the motion once for all of them)
+    and compile its kernels (:func:`~cdrr_pin.scenario.prepare.warm`), so that local workers
+    load them from numba's cache instead of each compiling them. A base case that does not
+    prepare is left to its runs, which record why they fail."""
     from cdrr_pin.errors import CdrrError
     from cdrr_pin.scenario.prepare import warm
 
-    plan = None
     for label in sweep.controllers:
-        task = SweepTask(sweep, 0, label, {}, plan)
         try:
-            prepared = prepare_task(task)
+            prepared = prepare_task(SweepTask(sweep, 0, label, {}))
         except CdrrError:
             continue
         warm(prepared)
-        plan = prepared.plan
-    return plan
 
 
 def _missing(sweep: Sweep, done: set[str]) -> Iterator[tuple[int, str]]:
@@ -87,17 +82,14 @@ def _missing(sweep: Sweep, done: set[str]) -> Iterator[tuple[int, str]]:
                 yield i, c
 
 
-def pending_tasks(
-    sweep: Sweep, done: set[str], plan: JointTrajectory | None = None
-) -> Iterator[SweepTask]:
+def pending_tasks(sweep: Sweep, done: set[str]) -> Iterator[SweepTask]:
     """The runs without a record, sample by sample (every controller of sample i together),
-    made one at a time as they are taken: ``--limit 1`` of 10⁶ samples draws one sample.
-    ``plan``: the base's reference, given to every task (:class:`SweepTask`)."""
+    made one at a time as they are taken: ``--limit 1`` of 10⁶ samples draws one sample."""
     drawn: tuple[int, dict[str, float]] | None = None
     for i, c in _missing(sweep, done):
         if drawn is None or drawn[0] != i:
             drawn = (i, sample_parameters(sweep, i))
-        yield SweepTask(sweep, i, c, drawn[1], plan)
+        yield SweepTask(sweep, i, c, drawn[1])
 
 
 def stored_runs(sweep: Sweep, done: set[str]) -> int:
@@ -187,7 +179,7 @@ def _run_sweep(
             bar.close()
         outcome.wall = time.perf_counter() - started
         return outcome
-    plan = _warm_up(sweep)
+    _warm_up(sweep)
     ex = LocalExecutor(min(todo, os.cpu_count() or 1)) if executor is None else executor
     if bar is not None:  # the first line, also when the bar is off: what runs where
         bar.write(
@@ -220,7 +212,7 @@ def _run_sweep(
                 flush=True,
             )
 
-    queue = itertools.islice(pending_tasks(sweep, done, plan), todo)  # made as they are submitted
+    queue = itertools.islice(pending_tasks(sweep, done), todo)  # made as they are submitted
     try:
         outcome.interrupted = drive(
             ex,

@@ -12,16 +12,16 @@ import os
 import socket
 import time
 import traceback
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 from cdrr_pin.control import defaults
-from cdrr_pin.planning import JointTrajectory
 from cdrr_pin.scenario.config import CaseSpec, ControllerSpec, Scenario
 from cdrr_pin.scenario.prepare import PreparedCase, prepare
 from cdrr_pin.scenario.runner import case_metrics, plan_key
 from cdrr_pin.schema.simulation import Uncertainty, Window
 from cdrr_pin.sweep.config import Sweep
+from cdrr_pin.sweep.plan_cache import PROCESS_PLANS
 
 #: Metrics whose value is a wall-clock measurement: kept out of ``metrics`` (not reproducible).
 TIMING_METRICS = ("us_per_step",)
@@ -32,17 +32,15 @@ class SweepTask:
     """One run: sample ``index`` of ``sweep`` with the controller ``controller``.
 
     ``parameters`` are the sample's drawn values (from :func:`~cdrr_pin.sweep.samples.
-    sample_parameters`); they travel with the task so a worker needs no generator. ``plan``
-    is the base scenario's reference, planned once by the caller: the run uses it when its
-    varied scenario has the same plan key (the parameters do not move the motion), and
-    plans its own otherwise.
+    sample_parameters`); they travel with the task so a worker needs no generator. The task
+    carries no plan: the process that runs it plans the motion once and keeps it for its next
+    runs (:mod:`cdrr_pin.sweep.plan_cache`).
     """
 
     sweep: Sweep
     index: int
     controller: str
     parameters: dict[str, float]
-    plan: JointTrajectory | None = field(default=None, compare=False, repr=False)
 
     @property
     def key(self) -> str:
@@ -106,19 +104,20 @@ def task_case(task: SweepTask) -> CaseSpec:
 
 def prepare_task(task: SweepTask) -> PreparedCase:
     """The run prepared (:func:`~cdrr_pin.scenario.prepare.prepare`): the sample's varied
-    scenario, the task's case, the sweep's allocator.
+    scenario, the task's case, the sweep's allocator, and the plan this process keeps for the
+    sweep's motion (:data:`~cdrr_pin.sweep.plan_cache.PROCESS_PLANS`: planned by the first
+    run that needs it, by the sweep's digest and the run's plan key).
 
     Raises:
         CdrrError: The run cannot be built or fails a check (see :func:`prepare`).
     """
     scenario, case = vary(task.sweep, task.parameters), task_case(task)
-    plans = None if task.plan is None else {plan_key(sweep_base(task.sweep), case): task.plan}
-    return prepare(scenario, case, task.sweep.allocator, plans=plans)
-
-
-def sweep_base(sweep: Sweep) -> Scenario:
-    """The base scenario as a sweep runs it (its ``duration``, no sample's values)."""
-    return vary(sweep, {})
+    key = plan_key(scenario, case)
+    return PROCESS_PLANS.use(
+        (task.sweep.digest, key),
+        key,
+        lambda plans: prepare(scenario, case, task.sweep.allocator, plans=plans),
+    )
 
 
 def _plain(value: Any) -> Any:
