@@ -24,10 +24,20 @@ slot. An interruption (``KeyboardInterrupt``: Ctrl-C, or SIGTERM inside
 
 Any other exception (a task's, re-raised by :meth:`~cdrr_pin.executor.Executor.result`, or a
 callback's) abandons the executor and is re-raised, under either policy.
+
+Only an executor that the caller of :func:`drive` made itself is abandoned (``owned=True``,
+the default). One it was given (``owned=False``: ``workspace_map(executor=ex)``, or ``run``
+and ``sweep`` given an executor) belongs to someone else, who may use it again: where the
+executor would be abandoned, the tasks of this call that have not been handed back are
+cancelled instead (:meth:`~cdrr_pin.executor.Executor.cancel`: the queued ones do not start,
+the running ones finish and are not read) and the exception is re-raised, a second
+interruption under ``"finish"`` included, so that the owner decides (the executor's ``with``
+block abandons it on its way out). The executor stays open and usable.
 """
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Iterable
 from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
@@ -52,6 +62,7 @@ def drive(
     interrupt: Policy = "abandon",
     on_interrupt: Callable[[int], None] | None = None,
     poll: float = 0.2,
+    owned: bool = True,
 ) -> bool:
     """Run every ``fn(arg)`` of ``tasks`` on ``ex``; call ``on_result(key, value)`` as each ends.
 
@@ -68,12 +79,16 @@ def drive(
         on_interrupt: Under ``"finish"``, called once with the number of tasks in flight when
             the first interruption arrives (to close a display and say what happens).
         poll: How long one wait lasts at most [s] (how soon an interruption is noticed).
+        owned: Whether the caller made ``ex`` (it may be abandoned); False: ``ex`` is someone
+            else's, and this call's tasks are cancelled instead (module docstring).
 
     Returns:
         True when an interruption stopped the submissions (``"finish"`` only), else False.
 
     Raises:
-        KeyboardInterrupt: Under ``"abandon"``, after abandoning the executor.
+        KeyboardInterrupt: Under ``"abandon"``, after abandoning the executor (``owned``) or
+            cancelling this call's tasks (not ``owned``); under ``"finish"``, a second
+            interruption when not ``owned``.
         InvalidArgument: An unknown policy or ``in_flight`` < 1.
     """
     if interrupt not in POLICIES:
@@ -105,13 +120,24 @@ def drive(
                 _step(ex, running, on_result, on_progress, poll)
             return True
     except KeyboardInterrupt:
-        ex.abandon()
-        if interrupt == "abandon":
+        _give_up(ex, running, owned)
+        if interrupt == "abandon" or not owned:
             raise
         return True  # the second interruption, while the tasks in flight were finishing
     except BaseException:
-        ex.abandon()
+        _give_up(ex, running, owned)
         raise
+
+
+def _give_up(ex: Executor, running: dict[Any, K], owned: bool) -> None:
+    """Abandon an executor of our own; cancel our tasks on someone else's (best effort: an
+    executor that cannot cancel them any more leaves them to its owner)."""
+    if owned:
+        ex.abandon()
+        return
+    with contextlib.suppress(OSError):  # a cluster gone: its owner learns it on its own call
+        ex.cancel(list(running))
+    running.clear()
 
 
 def _step(

@@ -99,7 +99,7 @@ class Executor(ABC):
         exc: BaseException | None,
         tb: TracebackType | None,
     ) -> None:
-        if exc_type is not None and issubclass(exc_type, KeyboardInterrupt):
+        if exc_type is not None:  # nothing will read the tasks in flight: stop them
             self.abandon()
         else:
             self.close()

@@ -1,89 +1,23 @@
 """The executor driver (:func:`cdrr_pin.drive.drive`) on a fake executor whose tasks the test
 controls, and the one progress display's counts (:class:`cdrr_pin.progress.RunProgress`).
 
-The fake runs nothing in the background: each ``wait`` finishes the oldest task in flight
-(computing ``fn(arg)`` then), unless the test's hook interrupts it first, so every moment of
-the driver's loop is reached without timing.
+The fake (``tests/fake_executor.py``) runs nothing in the background: each ``wait`` finishes
+the oldest task in flight (computing ``fn(arg)`` then), unless the test's hook interrupts it
+first, so every moment of the driver's loop is reached without timing.
 """
 
 from __future__ import annotations
 
 import io
-from collections.abc import Callable, Collection
+from collections.abc import Callable
 from typing import Any
 
 import pytest
+from fake_executor import FakeExecutor
 
 from cdrr_pin.drive import drive
 from cdrr_pin.errors import InvalidArgument
-from cdrr_pin.executor import Executor
 from cdrr_pin.progress import RunProgress
-
-
-class Handle:
-    def __init__(self, fn: Callable[[Any], Any], arg: Any) -> None:
-        self.fn, self.arg = fn, arg
-        self.done = False
-        self.value: Any = None
-        self.error: BaseException | None = None
-
-
-class FakeExecutor(Executor):
-    """Tasks finish one per ``wait``, oldest first; ``hook(ex, n_wait)`` runs before that."""
-
-    def __init__(self, slots: int = 2, hook: Callable[[FakeExecutor, int], None] | None = None):
-        self.slots = slots
-        self.hook = hook
-        self.handles: list[Handle] = []
-        self.collected: set[int] = set()
-        self.most_in_flight = 0
-        self.waits = 0
-        self.drained = 0
-        self.reports: list[Any] = []
-        self.abandoned = False
-        self.closed = False
-
-    def submit(self, fn: Callable[[Any], Any], arg: Any) -> Handle:
-        h = Handle(fn, arg)
-        self.handles.append(h)
-        in_flight = len(self.handles) - len(self.collected)
-        self.most_in_flight = max(self.most_in_flight, in_flight)
-        return h
-
-    def wait(self, handles: Collection[Any], timeout: float) -> tuple[set[Any], set[Any]]:
-        self.waits += 1
-        if self.hook is not None:
-            self.hook(self, self.waits)
-        oldest = next((h for h in self.handles if h in handles and not h.done), None)
-        if oldest is not None:
-            try:
-                oldest.value = oldest.fn(oldest.arg)
-            except Exception as exc:
-                oldest.error = exc
-            oldest.done = True
-            self.reports.append(("done", oldest.arg))
-        done = {h for h in handles if h.done}
-        return done, set(handles) - done
-
-    def result(self, handle: Handle) -> Any:
-        self.collected.add(id(handle))
-        if handle.error is not None:
-            raise handle.error
-        return handle.value
-
-    def cancel(self, handles: Collection[Any]) -> None:
-        pass
-
-    def drain(self) -> list[Any]:
-        self.drained += 1
-        out, self.reports = self.reports, []
-        return out
-
-    def close(self) -> None:
-        self.closed = True
-
-    def abandon(self) -> None:
-        self.abandoned = True
 
 
 def square(x: int) -> int:
@@ -106,9 +40,11 @@ class Source:
             yield self.fn, i, f"k{i}"
 
 
-def interrupt_at(n_wait: int) -> Callable[[FakeExecutor, int], None]:
+def interrupt_at(*n_waits: int) -> Callable[[FakeExecutor, int], None]:
+    """A hook that interrupts at each of these waits (1 = the first)."""
+
     def hook(ex: FakeExecutor, waits: int) -> None:
-        if waits == n_wait:
+        if waits in n_waits:
             raise KeyboardInterrupt
 
     return hook
@@ -166,11 +102,7 @@ def test_finish_keeps_what_is_in_flight_and_submits_nothing_more():
 
 
 def test_finish_abandons_on_a_second_interrupt():
-    def hook(ex: FakeExecutor, waits: int) -> None:
-        if waits in (2, 3):
-            raise KeyboardInterrupt
-
-    ex = FakeExecutor(slots=2, hook=hook)
+    ex = FakeExecutor(slots=2, hook=interrupt_at(2, 3))
     got: list[str] = []
     assert drive(ex, Source(6), lambda k, v: got.append(k), interrupt="finish") is True
     assert ex.abandoned and got == ["k0"]  # k1 and k2 were given up
@@ -194,6 +126,36 @@ def test_a_callback_exception_abandons_and_is_reraised():
     with pytest.raises(OSError, match="cannot store k0"):
         drive(ex, Source(5), on_result, interrupt="finish")
     assert ex.abandoned
+
+
+@pytest.mark.parametrize("policy", ["abandon", "finish"])
+def test_a_task_exception_on_someone_elses_executor_cancels_ours_and_leaves_it_usable(policy):
+    ex = FakeExecutor(slots=3)
+    with pytest.raises(ValueError, match="task 0 failed"):
+        drive(ex, Source(5, fails), lambda k, v: None, interrupt=policy, owned=False)
+    assert not ex.abandoned and not ex.closed
+    assert ex.cancelled == ex.handles[1:3]  # k1 and k2 were in flight, k3 and k4 never sent
+    got: dict[str, int] = {}
+    assert drive(ex, Source(4), lambda k, v: got.__setitem__(k, v), owned=False) is False
+    assert got == {f"k{i}": i * i for i in range(4)}  # the next call runs on it as before
+
+
+def test_an_interrupt_on_someone_elses_executor_cancels_ours_and_is_reraised():
+    ex = FakeExecutor(slots=2, hook=interrupt_at(3))
+    got: list[str] = []
+    with pytest.raises(KeyboardInterrupt):
+        drive(ex, Source(6), lambda k, v: got.append(k), interrupt="abandon", owned=False)
+    assert not ex.abandoned and got == ["k0", "k1"]
+    assert ex.cancelled == ex.handles[2:4]  # k2 and k3, in flight at the interrupt
+
+
+def test_a_second_interrupt_on_someone_elses_executor_is_reraised_for_its_owner():
+    ex = FakeExecutor(slots=2, hook=interrupt_at(2, 3))
+    got: list[str] = []
+    with pytest.raises(KeyboardInterrupt):  # the owner decides whether to abandon it
+        drive(ex, Source(6), lambda k, v: got.append(k), interrupt="finish", owned=False)
+    assert not ex.abandoned and got == ["k0"]
+    assert ex.cancelled == ex.handles[1:3]  # k1 and k2 were given up
 
 
 def test_progress_items_are_routed_before_the_results_of_the_same_wake_up():

@@ -293,14 +293,10 @@ def test_map_through_a_local_executor_gives_the_same_numbers(paper_robot) -> Non
     assert sorted(seen) == [10, 20, 27]
 
 
-def test_an_interrupt_during_a_map_abandons_its_executor(paper_robot) -> None:
-    from hostile_inputs import InlineExecutor
-
-    class Recording(InlineExecutor):
-        abandoned = False
-
-        def abandon(self) -> None:
-            self.abandoned = True
+def test_an_interrupt_during_a_map_cancels_its_chunks_and_leaves_the_executor(
+    paper_robot,
+) -> None:
+    from fake_executor import FakeExecutor
 
     calls: list[int] = []
 
@@ -309,10 +305,40 @@ def test_an_interrupt_during_a_map_abandons_its_executor(paper_robot) -> None:
         if len(calls) == 2:  # as the second of the three chunks comes back
             raise KeyboardInterrupt
 
-    ex = Recording()
+    ex = FakeExecutor(slots=1)
     with pytest.raises(KeyboardInterrupt):
         workspace_map(paper_robot, grid=3, chunk=10, executor=ex, progress=progress)
-    assert ex.abandoned and len(calls) == 2  # the "abandon" policy of cdrr_pin.drive
+    assert len(calls) == 2 and len(ex.handles) == 3  # all submitted at once
+    assert not ex.abandoned and not ex.closed  # the caller's: it closes it
+    assert ex.cancelled == ex.handles[2:]  # the third chunk, not handed back
+
+
+def test_a_failing_chunk_leaves_the_callers_executor_usable(paper_robot, monkeypatch) -> None:
+    """An exception in a chunk abandoned the caller's executor (a LocalExecutor's workers
+    killed, the executor closed): the next map on it failed. Now the chunks not handed back
+    are cancelled and the executor runs the next map."""
+    from fake_executor import FakeExecutor
+
+    from cdrr_pin.workspace import maps
+
+    here = workspace_map(paper_robot, grid=3, chunk=10)
+    real = maps.evaluate
+    failing = [True]
+
+    def evaluate(robot, qs, required, measures_too):
+        if failing[0] and qs.shape[0] < 10:  # the last chunk: 27 = 10 + 10 + 7
+            raise ValueError("chunk of 7 failed")
+        return real(robot, qs, required, measures_too)
+
+    monkeypatch.setattr(maps, "evaluate", evaluate)
+    ex = FakeExecutor(slots=2)
+    with pytest.raises(ValueError, match="chunk of 7 failed"):
+        workspace_map(paper_robot, grid=3, chunk=10, executor=ex)
+    assert not ex.abandoned and not ex.closed
+    failing[0] = False
+    again = workspace_map(paper_robot, grid=3, chunk=10, executor=ex)
+    np.testing.assert_array_equal(again.capacity_margin, here.capacity_margin)
+    np.testing.assert_array_equal(again.q, here.q)
 
 
 def test_workspace_cli_writes_maps_and_figures(tmp_path, capsys) -> None:

@@ -255,8 +255,9 @@ def run_tasks(
     :class:`RuntimeWarning`. The .npz
     of a task with ``save`` is written atomically into ``out_dir`` (as ``KEY.npz``) by this
     process when ``out_dir`` is given, so a Dask cluster needs no shared file system.
-    An interruption (KeyboardInterrupt) stops the workers at once and is re-raised
-    (:func:`cdrr_pin.drive.drive`'s ``"abandon"`` policy).
+    An interruption (KeyboardInterrupt) or a failing case stops the workers at once and is
+    re-raised (:func:`cdrr_pin.drive.drive`'s ``"abandon"`` policy); on a given ``executor``
+    it cancels the cases not done yet instead and leaves the executor to the caller.
     """
     from cdrr_pin.executor import LocalExecutor
 
@@ -317,6 +318,7 @@ def run_tasks(
             in_flight=max(len(tasks), 1),
             on_progress=show,
             interrupt="abandon",
+            owned=own,  # a caller's executor is left usable, the caller closes it
         )
     finally:
         if own:

@@ -126,9 +126,11 @@ def run_sweep(
 
     Returns:
         What was run; ``outcome.interrupted`` when Ctrl-C/SIGTERM stopped it (the runs in
-        flight were finished and stored first; a second interruption abandons them).
+        flight were finished and stored first; a second interruption abandons them, or, on a
+        given ``executor``, cancels them and is re-raised: the executor's owner decides).
 
     Raises:
+        KeyboardInterrupt: A second interruption, on a given ``executor``.
         OutputError: ``out`` is not usable (see :class:`ResultStore`), or another process is
             writing into it (:class:`~cdrr_pin._lock.FolderLock`).
     """
@@ -221,6 +223,7 @@ def _run_sweep(
             interrupt="finish",
             on_interrupt=finishing,
             poll=poll,
+            owned=own,  # a caller's executor is left usable, the caller closes it
         )
     finally:
         if own:

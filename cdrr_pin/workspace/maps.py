@@ -272,8 +272,10 @@ def workspace_map(
         required: The required set (default: gravity only).
         lower, upper: Bounds of the grid [rad] (default: the robot's joint limits).
         executor: Run the chunks through this executor (local processes or Dask, all
-            submitted at once, :func:`cdrr_pin.drive.drive`); None runs them here. An
-            interruption or an exception abandons it (``"abandon"`` policy) and is re-raised.
+            submitted at once, :func:`cdrr_pin.drive.drive`); None runs them here. It stays
+            the caller's: an interruption or an exception cancels the chunks not handed back
+            yet and is re-raised, and the executor stays open and usable (the caller closes
+            it; its ``with`` block abandons it when the exception leaves the block).
         chunk: Configurations per chunk (≥ 1).
         progress: Called as ``progress(done, total)`` after each chunk.
         measures_too: Also compute closure, tension factor, σ_min and cond (otherwise NaN).
@@ -333,7 +335,15 @@ def workspace_map(
             (_evaluate_chunk, (robot, piece, required, measures_too), i)
             for i, piece in enumerate(pieces)
         )
-        drive(executor, chunks, keep, in_flight=len(pieces), interrupt="abandon", poll=0.5)
+        drive(
+            executor,
+            chunks,
+            keep,
+            in_flight=len(pieces),
+            interrupt="abandon",
+            poll=0.5,
+            owned=False,  # the caller's: it stays usable, the caller closes it
+        )
     result = WorkspaceMap.concatenate([p for p in parts if p is not None])
     result.grid_shape = shape
     return result
