@@ -130,7 +130,17 @@ def _line_search(
                     if t > 0.0:
                         bps[nb] = t
                         nb += 1
-    ts = np.sort(bps[:nb])
+    # the breakpoints in increasing order, in place (an insertion sort: at most 2m of them, all
+    # > 0 and not NaN, so the sorted values are unique to the bit; numba's np.sort would
+    # compile a quicksort, about 1.5 s of a first run)
+    for k in range(1, nb):
+        x = bps[k]
+        i = k - 1
+        while i >= 0 and bps[i] > x:
+            bps[i + 1] = bps[i]
+            i -= 1
+        bps[i + 1] = x
+    ts = bps
     prev = 0.0
     dprev = slope0
     if not dprev > 0.0:
@@ -189,7 +199,7 @@ def _complete(
     """
     n, m = A.shape
     idx = np.empty(m, dtype=np.int64)
-    p = 0
+    p = np.int64(0)  # not the literal 0: numba would also compile the callees for p = 0
     for j in range(m):
         if lo[j] < z[j] < hi[j]:
             idx[p] = j
@@ -250,7 +260,7 @@ def _degenerate_direction(
     """
     n, m = A.shape
     Q = np.empty((n, n))
-    rank = 0
+    rank = np.int64(0)  # not the literal 0: numba would also compile the callees for rank = 0
     for j in range(m):
         if rank == n:
             break
