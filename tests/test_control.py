@@ -480,3 +480,33 @@ def test_compensation_reduces_the_gravity_error_of_ctl(robot):
     assert np.abs(e_comp[1]) < 0.2 * np.abs(e_plain[1])
     # No chattering at the 10 kHz rate: the torque is still at the end of the run.
     assert np.abs(np.diff(taus[-1000:], axis=0)).max() < 1e-6
+
+
+@pytest.mark.parametrize("name", ["lyapunov", "computed_torque_like_compensated", "pd_gravity"])
+def test_frozen_parameters_stay_read_only_in_copies_and_pickles(name, robot):
+    # numpy's deepcopy and unpickling make writable arrays: a copy would pass the kernels
+    # arrays of another numba type (read-only is a type of its own) and compile again
+    import copy
+    import pickle
+
+    ctrl = make_controller(name, robot)
+
+    def frozen(c):
+        arrays = {
+            (id(o), k): v
+            for o in (c, getattr(c, "compensation", None))
+            if o is not None
+            for k, v in vars(o).items()
+            if isinstance(v, np.ndarray)
+        }
+        return sorted(k for (_, k), v in arrays.items() if not v.flags.writeable)
+
+    before = frozen(ctrl)
+    assert before  # the gains at least
+    for twin in (copy.deepcopy(ctrl), pickle.loads(pickle.dumps(ctrl))):
+        assert frozen(twin) == before
+        q = np.array([0.1, 0.2, 0.3])
+        v = np.array([0.01, -0.02, 0.03])
+        args = (0.0, q, v, q + 0.01, v * 0.5, np.array([0.1, 0.0, -0.1]))
+        np.testing.assert_array_equal(twin.torque(*args), ctrl.torque(*args))
+        ctrl.reset()

@@ -60,6 +60,29 @@ def positive_array(
     return arr
 
 
+class FrozenArrays:
+    """Keeps the object's read-only arrays read-only in its copies and pickles.
+
+    The parameters are frozen (:func:`positive_array`), but numpy's deep copy and unpickling
+    give writable arrays: a copy (the warm-up's, the checks') or a worker's object would then
+    pass the kernels arrays of another numba type than the original (a read-only array is a
+    type of its own), and each type compiles once more (about 0.2 s per kernel and type).
+    """
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state["_frozen_arrays"] = tuple(
+            k for k, v in state.items() if isinstance(v, np.ndarray) and not v.flags.writeable
+        )
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        frozen = state.pop("_frozen_arrays", ())
+        self.__dict__.update(state)
+        for k in frozen:
+            self.__dict__[k].setflags(write=False)
+
+
 def positive_float(name: str, value: object, *, units: str) -> float:
     """``value`` as a finite float > 0, or a ControlError naming ``name`` and the value."""
     try:

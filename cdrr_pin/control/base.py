@@ -7,10 +7,10 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from cdrr_pin._types import FloatArray
-from cdrr_pin.control._params import to_json
+from cdrr_pin.control._params import FrozenArrays, to_json
 
 
-class Controller(ABC):
+class Controller(FrozenArrays, ABC):
     """A joint-space tracking controller.
 
     The loop calls :meth:`torque` once per time step with the measured state and the reference.
@@ -25,7 +25,7 @@ class Controller(ABC):
     #: Short identifier used in records and by :func:`~cdrr_pin.control.make_controller`.
     name: str
 
-    def reset(self) -> None:  # noqa: B027 - a no-op for the controllers without state
+    def reset(self) -> None:
         """Restore the initial internal state (boundary layer β(0), any memory).
 
         A controller without internal state (PD + gravity, computed torque, the Lyapunov law,
@@ -59,7 +59,7 @@ class Controller(ABC):
             Joint torque (n,) [N·m], a new array (not a view of any internal buffer).
         """
 
-    def observe(self, tensions: FloatArray, a_mat: FloatArray) -> None:  # noqa: B027
+    def observe(self, tensions: FloatArray, a_mat: FloatArray) -> None:
         """Receive the measured cable tensions before the next :meth:`torque` (optional).
 
         The loop calls it at every control step after the first, just before :meth:`torque`,

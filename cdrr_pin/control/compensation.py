@@ -10,14 +10,20 @@ from numpy.typing import ArrayLike
 from cdrr_pin._types import FloatArray
 from cdrr_pin.control import defaults
 from cdrr_pin.control._kernels import compensated_feedback as _compensated_feedback
-from cdrr_pin.control._params import check_joint_count, common_size, positive_array, to_json
+from cdrr_pin.control._params import (
+    FrozenArrays,
+    check_joint_count,
+    common_size,
+    positive_array,
+    to_json,
+)
 from cdrr_pin.errors import ControlError
 
 #: The bound's regressor θ, as recorded in :meth:`IndependentJointCompensation.params`.
 THETA = "(1, |v|, |a_d|)"
 
 
-class IndependentJointCompensation:
+class IndependentJointCompensation(FrozenArrays):
     """Independent-joint compensation with a decaying boundary layer (Eqs. 52, 56, 57).
 
     Per joint i, with τ_i = e_i + φ_i ė_i (Eq. 57) and the bound ρ = δᵀθ (Eq. 45):
@@ -136,6 +142,7 @@ class IndependentJointCompensation:
             beta = self.beta_min
         elif elapsed >= 0.0:
             beta = np.maximum(self.beta0 * np.exp(elapsed * self._neg_inv_psi), self.beta_min)
+            beta.setflags(write=False)  # as β0 and β_min: one array type for the compiled law
         else:
             raise ControlError(
                 f"time went backwards: t = {t} s is before the boundary layer's start "
