@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import io
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 from numba.core.caching import FunctionCache
@@ -133,3 +136,77 @@ def test_nothing_compiles_in_the_background_when_it_is_cached(monkeypatch) -> No
     monkeypatch.setattr(row_kernels.os, "cpu_count", lambda: 4)  # a 1-core machine never starts one
     row_kernels.row_kernel("exact_into")  # compiled here (or loaded from the cache)
     assert row_kernels.compile_in_background(("exact_into", "inputs_ok")) == ()
+
+
+def test_an_earlier_start_is_still_pending_for_the_warm_up(monkeypatch) -> None:
+    """A compile started earlier (by prepare) is reported to the warm-up as pending, so that it
+    compiles the rest first and does not wait for that process at once."""
+    from cdrr_pin.allocation import row_kernels
+
+    monkeypatch.setattr(row_kernels.subprocess, "Popen", None)  # a second start would fail
+    monkeypatch.setattr(row_kernels.os, "cpu_count", lambda: 4)
+    monkeypatch.setitem(row_kernels._pending, "exact_into", object())
+    assert row_kernels.compile_in_background(("inputs_ok", "exact_into")) == ("exact_into",)
+
+
+def test_prepare_starts_the_compile_before_it_plans(monkeypatch) -> None:
+    """The exact method starts compiling as soon as the allocator is built: the planning and
+    the checks of the case overlap it."""
+    from cdrr_pin.paper.scenario import load_paper_scenario
+    from cdrr_pin.scenario import prepare as prep
+
+    order: list[str] = []
+    plan = prep.build_trajectory
+
+    def planned(*args, **kwargs):
+        order.append("plan")
+        return plan(*args, **kwargs)
+
+    monkeypatch.setattr(prep, "build_trajectory", planned)
+    monkeypatch.setattr(prep, "start_compiling", lambda alloc: order.append(type(alloc).__name__))
+    prep.prepare(load_paper_scenario(), "6.1.2_lyapunov", duration=0.01)
+    assert order == ["OsqpAllocator", "plan"]
+
+
+_ORPHAN = """
+import os, sys
+from cdrr_pin.allocation import row_kernels
+row_kernels._start(("exact_into",))
+print(row_kernels._pending["exact_into"].pid, flush=True)
+{end}
+"""
+
+
+@pytest.mark.parametrize(
+    "end",
+    ["os._exit(0)", "sys.exit(0)"],  # killed (no clean-up: the child sees it), or a normal exit
+    ids=["parent-killed", "parent-exits"],
+)
+def test_the_background_compile_ends_with_its_parent(tmp_path, end) -> None:
+    """The compile does not outlive the process that wanted it (the cache stays whole: numba
+    writes each entry to a temporary file, then renames it)."""
+    import os
+    import time
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}  # empty: compiling takes > 10 s
+    run = subprocess.run(
+        [sys.executable, "-c", _ORPHAN.format(end=end)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert run.returncode == 0, run.stderr
+    pid = int(run.stdout.split()[0])
+    deadline = time.monotonic() + 10.0
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return
+        if Path(f"/proc/{pid}/stat").exists():  # a zombie has ended too
+            if Path(f"/proc/{pid}/stat").read_text().split()[2] == "Z":
+                return
+        time.sleep(0.2)
+    os.kill(pid, 9)
+    raise AssertionError(f"the background compile (pid {pid}) outlived its parent by 10 s")

@@ -2,16 +2,23 @@
 them in a second process while this one goes on (:func:`compile_in_background`).
 
 With an empty kernel cache (the first run after an installation) the exact method's entry
-point costs most of the compile time (about 20 s of CPU, against about 12 s for every other
+point costs the most compile time (about 12 s of CPU, against about 15 s for every other
 kernel of a paper run together), and numba compiles in one thread. On a machine with two or
 more cores a second Python process compiles it into the shared cache while this process
 compiles the rest; the first use of the kernel here then waits for that process and loads
 the machine code from the cache. The code is the same either way: numba links a kernel
 loaded from the cache exactly as one compiled in the process.
+
+The second process starts as soon as a case's allocator is built
+(:func:`cdrr_pin.sim.warmup.start_compiling`, called by
+:func:`cdrr_pin.scenario.prepare.prepare`), so that it overlaps the planning and the checks
+too. It ends with this process: killed at exit when no one waited for it, and it stops by
+itself when this process dies without an exit (a watch on its parent).
 """
 
 from __future__ import annotations
 
+import atexit
 import functools
 import os
 import subprocess
@@ -22,7 +29,6 @@ from typing import Any
 import numpy as np
 
 from cdrr_pin import _jit
-from cdrr_pin.allocation._kernels import active_set as _active_set
 from cdrr_pin.allocation._kernels import exact as _exact_k
 from cdrr_pin.allocation._kernels import interval as _interval_k
 from cdrr_pin.allocation._kernels import least_wrench_error as _lwe
@@ -36,12 +42,16 @@ _pending: dict[str, subprocess.Popen[bytes]] = {}  # name -> the process compili
 
 def _parts(name: str) -> tuple[tuple[Callable[..., Any], tuple[Any, ...]], ...]:
     """Kernels that the exact method calls late in its body, with its argument types: this
-    process compiles them while the other is busy with the active-set QP (about 13 s of its
-    20), so that the other finds them in the cache (the work is then shared about evenly)."""
+    process compiles them while the other is busy with the active-set QP, so that the other
+    finds them in the cache. Measured with ``benchmarks/bench_cold_start.py`` (the kernel
+    table's totals per process): the least wrench error (about 3 s of CPU) evens the two
+    processes' work out when the compile starts as a case is prepared; the active set's cold
+    start too made this process the slower one, and both compiled the Newton system it shares
+    with the QP."""
     if name not in BACKGROUND:
         return ()
     m2, v = np.empty((1, 1)), np.empty(1)
-    return ((_lwe.least_wrench_error, (m2, v, v, v, v)), (_active_set.cold_start, (m2, v, v, v, v)))
+    return ((_lwe.least_wrench_error, (m2, v, v, v, v)),)
 
 
 def _example(name: str) -> tuple[Callable[..., Any], tuple[Any, ...]]:
@@ -82,8 +92,11 @@ def row_kernel(name: str) -> Callable[..., Any]:
 
 def compile_in_background(names: tuple[str, ...]) -> tuple[str, ...]:
     """Start a process compiling the :data:`BACKGROUND` entry points among ``names`` that are
-    neither compiled here nor in the cache (at most one process; none on a single core or
-    without a writable cache). Returns the names it compiles: :func:`row_kernel` waits for it.
+    neither compiled here nor in the cache nor already being compiled (at most one process
+    per call; none on a single core or without a writable cache).
+
+    Returns the names among ``names`` that a process started by this call or an earlier one
+    compiles and that :func:`row_kernel` has not bound yet: it waits for that process.
     """
     if (os.cpu_count() or 1) < 2:
         return ()
@@ -95,26 +108,54 @@ def compile_in_background(names: tuple[str, ...]) -> tuple[str, ...]:
         if _jit.cache_dir(fn) is None or _jit.is_cached(fn, *example):
             continue
         todo.append(name)
-    if not todo:
-        return ()
-    code = (  # this process's sys.path: the same cdrr_pin, so the same cache folder
-        f"import sys\nsys.path[:] = {sys.path!r}\n"
-        "from cdrr_pin.allocation.row_kernels import row_kernel\n"
-        + "".join(f"row_kernel({name!r})\n" for name in todo)
-    )
+    if todo:
+        _start(tuple(todo))
+    return tuple(name for name in names if name in _pending)
+
+
+_CHILD = """import os, sys, threading, time
+sys.path[:] = {path!r}
+parent = os.getppid()
+def watch():  # the parent gone (killed, even by SIGKILL): stop compiling for nobody
+    while os.getppid() == parent:
+        time.sleep(0.5)
+    os._exit(1)
+threading.Thread(target=watch, daemon=True).start()
+from cdrr_pin.allocation.row_kernels import row_kernel
+for name in {names!r}:
+    row_kernel(name)
+"""
+"""The background compile's program (``python -c``): this process's ``sys.path`` (the same
+``cdrr_pin``, so the same cache folder), and a watch on its parent."""
+
+
+def _start(todo: tuple[str, ...]) -> None:
+    """The process compiling ``todo`` (nothing when none can be started), and meanwhile, here,
+    the kernels it would compile last (:func:`_parts`)."""
     try:
         process = subprocess.Popen(
-            [sys.executable, "-c", code],
+            [sys.executable, "-c", _CHILD.format(path=sys.path, names=todo)],
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
         )
     except OSError:  # no process to be had: everything compiles here
-        return ()
+        return
     _jit.notice_compiling()
     for name in todo:
         _pending[name] = process
     for name in todo:
         for fn, example in _parts(name):
             _jit.compiled_for(fn, *example)
-    return tuple(todo)
+
+
+def _stop_pending() -> None:
+    """At exit, end the compiles no one waited for (an error or an interruption before the
+    first use): numba writes each cache entry whole (a temporary file, then a rename)."""
+    for process in set(_pending.values()):
+        process.kill()
+        process.wait()
+    _pending.clear()
+
+
+atexit.register(_stop_pending)

@@ -38,7 +38,7 @@ from cdrr_pin.scenario.config import CaseSpec, Scenario
 from cdrr_pin.scenario.motion import build_trajectory, initial_configuration
 from cdrr_pin.scenario.therapy import build_joint_torques, build_reference, session_meta
 from cdrr_pin.sim import DisturbanceSchedule, NoDisturbance, SimResult, Simulation
-from cdrr_pin.sim.warmup import warm_up
+from cdrr_pin.sim.warmup import start_compiling, warm_up
 
 if TYPE_CHECKING:
     from cdrr_pin.allocation import Allocator
@@ -149,6 +149,7 @@ def prepare(
         disturbance.values(np.array([s.disturbance.start]), robot.ncables)  # checks its shape
     controller = build_controller(s, resolved.controller, robot)
     alloc = build_allocator(s, robot, allocator or resolved.allocator)
+    start_compiling(alloc)  # an empty kernel cache: meanwhile, while this process plans
     plans = {} if plans is None else plans
     key = s.plan_key(resolved)
     if key not in plans:

@@ -53,8 +53,7 @@ def warm_up(
     ref.setflags(write=False)
     # the row kernels this allocator may call, fallbacks too: a step may need them, and a
     # pool's workers then load them from the cache (only these: each costs seconds to compile)
-    kernels = getattr(allocator, "row_kernels", None)
-    fields = kernels() if kernels is not None else ()
+    fields = _row_kernels(allocator)
     # not in the cache, the exact method compiles in a second process meanwhile (the
     # allocator's first use of it waits for that process; see allocation.row_kernels)
     background = {"_" + k for k in compile_in_background(tuple(f[1:] for f in fields))}
@@ -80,6 +79,20 @@ def warm_up(
     # binding waits for the background compile)
     for name in background:
         getattr(allocator, name)
+
+
+def _row_kernels(allocator: Any) -> tuple[str, ...]:
+    """The allocator's row kernels (``Allocator.row_kernels``; none for one without it)."""
+    kernels = getattr(allocator, "row_kernels", None)
+    return tuple(kernels()) if kernels is not None else ()
+
+
+def start_compiling(allocator: Allocator) -> None:
+    """Start compiling the allocator's largest row kernels in a second process now, when they
+    are not in the cache (:func:`~cdrr_pin.allocation.row_kernels.compile_in_background`), so
+    that the compile overlaps whatever this process does before its :func:`warm_up` (planning,
+    checks): called as soon as a case's allocator is built. Nothing when they are cached."""
+    compile_in_background(tuple(f[1:] for f in _row_kernels(allocator)))
 
 
 def observer(controller: Controller) -> Callable[[FloatArray, FloatArray], None] | None:
