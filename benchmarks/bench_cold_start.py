@@ -3,12 +3,14 @@
 Three tables, each measured in this run:
 
 1. **kernels**: every numba compilation of one command from an empty kernel cache
-   (``NUMBA_CACHE_DIR`` = a fresh temporary folder), per kernel and signature: wall time
-   including the kernels it compiled on the way (``incl``) and without them (``excl``), and
-   the entry point that triggered it (the outermost kernel being compiled). Only the
-   command's own process is seen (a listener on numba's ``"numba:compile"`` event); kernels
-   found in the cache afterwards that it did not compile were compiled by another process (the
-   background compile of the exact method, or a worker) and are listed as such.
+   (``NUMBA_CACHE_DIR`` = a fresh temporary folder), per kernel and signature: CPU time
+   including the kernels it compiled on the way (``incl``) and without them (``excl``), the
+   process that compiled it (the command, the background compile of the exact method, a
+   worker) and the entry point that triggered it (the outermost kernel being compiled); then
+   the totals per process, and every kernel and signature that more than one process
+   compiled (work done twice: two processes missed the cache at the same time). A
+   ``sitecustomize`` module (:data:`RECORDER`) puts a listener on numba's
+   ``"numba:compile"`` event in every process of the command.
 2. **first vs warm**: the command's wall and CPU time (its process and its children) from an
    empty kernel cache, then again with the cache that the first run filled, and the ratios
    first/warm of the same sitting (the issue's target: ≤ 1.5× wall).
@@ -27,7 +29,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import pickle
 import subprocess
 import sys
 import tempfile
@@ -43,60 +44,50 @@ TINY = (
 """The smoke run's command (``python -c``): one small kernel."""
 
 
-# --- the probe: runs in a child process with the fresh cache ---------------------------------
+# --- the recorder: in every process of the command (sitecustomize) --------------------------
 
-
-def _probe(out: str, argv: list[str]) -> None:
-    """Run ``cdrr-pin argv`` (or the tiny command for ``argv == ["tiny"]``) with a listener on
-    numba's compile events; write the compilations to ``out`` (JSON)."""
+RECORDER = """import json, os, sys, time
+_out = os.environ.get("CDRR_BENCH_COMPILES")
+if _out:
     from numba.core import event
 
-    rows: list[dict[str, Any]] = []
-    stack: list[list[Any]] = []
+    _stack = []
+    _log = os.path.join(_out, "%d.jsonl" % os.getpid())
 
-    class Recorder(event.Listener):
-        def on_start(self, ev: Any) -> None:
+    class _Recorder(event.Listener):
+        def on_start(self, ev):
             disp = ev.data["dispatcher"]
-            name = f"{disp.py_func.__module__}.{disp.py_func.__qualname__}"
-            stack.append([time.process_time(), 0.0, name, str(ev.data["args"])])
+            name = disp.py_func.__module__ + "." + disp.py_func.__qualname__
+            _stack.append([time.process_time(), 0.0, name, str(ev.data["args"])])
 
-        def on_end(self, ev: Any) -> None:
-            t0, nested, name, sig = stack.pop()
+        def on_end(self, ev):
+            t0, nested, name, sig = _stack.pop()
             dt = time.process_time() - t0
-            top = stack[0][2] if stack else name
-            rows.append({"kernel": name, "sig": sig, "incl": dt, "excl": dt - nested, "top": top})
-            if stack:
-                stack[-1][1] += dt
+            top = _stack[0][2] if _stack else name
+            row = dict(kernel=name, sig=sig, incl=dt, excl=dt - nested, top=top, argv=sys.argv,
+                       ppid=os.getppid())
+            if _stack:
+                _stack[-1][1] += dt
+            with open(_log, "a") as f:  # a line per compile: a worker ends without atexit
+                f.write(json.dumps(row) + "\\n")
 
-    event.register("numba:compile", Recorder())
-    if argv == ["tiny"]:
-        exec(TINY, {})
-    else:
-        from cdrr_pin.cli import main
+    event.register("numba:compile", _Recorder())
+"""
+"""``sitecustomize.py`` for the kernel table: every Python process started with it on its path
+(the command, the background compile, the pool's workers) appends one JSON line per numba
+compile to ``$CDRR_BENCH_COMPILES/<pid>.jsonl``. It imports numba at start-up (about 1 s per
+process), so the table's process wall time is not a first-run time (table 2 is)."""
 
-        code = main(argv)
-        if code:
-            raise SystemExit(code)
-    Path(out).write_text(json.dumps(rows))
+
+def _role(row: dict[str, Any]) -> str:
+    """Which process of the command compiled: the command itself (a child of this one), the
+    background compile (a ``python -c`` program started by it), or a worker."""
+    if row["ppid"] == os.getpid():
+        return "command"
+    return "background" if row["argv"][:1] == ["-c"] else "worker"
 
 
 # --- the measurements ------------------------------------------------------------------------
-
-
-def _cached_signatures(cache: Path) -> set[tuple[str, str]]:
-    """(kernel file stem.qualname, signature) of every entry of numba's cache indexes."""
-    found = set()
-    for index in cache.rglob("*.nbi"):
-        try:
-            with index.open("rb") as f:  # numba's index: its version, then (stamp, overloads)
-                pickle.load(f)
-                _stamp, overloads = pickle.loads(f.read())
-        except Exception:  # another numba's format: skip it
-            continue
-        name = index.name.split("-")[0]
-        for key in overloads:
-            found.add((name, str(key[0])))
-    return found
 
 
 def _timed(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
@@ -118,43 +109,66 @@ def _command(argv: list[str], out_dir: str) -> list[str]:
 
 
 def kernel_table(argv: list[str], tmp: Path) -> list[str]:
-    """Table 1 for one command."""
+    """Table 1 for one command: the compiles of each of its processes, and any kernel and
+    signature compiled by more than one process (work done twice)."""
     tmp.mkdir(parents=True, exist_ok=True)
-    cache = tmp / "kernels-cache"
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
-    out = tmp / "compiles.json"
-    cli = argv if argv == ["tiny"] else [*argv, "--out", str(tmp / "kernels-out")]
+    site, logs = tmp / "site", tmp / "compiles"
+    site.mkdir()
+    logs.mkdir()
+    (site / "sitecustomize.py").write_text(RECORDER)
+    path = os.pathsep.join(p for p in (str(site), os.environ.get("PYTHONPATH", "")) if p)
+    env = {
+        **os.environ,
+        "NUMBA_CACHE_DIR": str(tmp / "kernels-cache"),
+        "PYTHONPATH": path,
+        "CDRR_BENCH_COMPILES": str(logs),
+    }
     t0 = time.perf_counter()
     subprocess.run(
-        [sys.executable, str(HERE), "--probe", str(out), "--", *cli],
+        _command(argv, str(tmp / "kernels-out")),
         env=env,
         check=True,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
     wall = time.perf_counter() - t0
-    rows = json.loads(out.read_text())
+    rows = []
+    for log in sorted(logs.glob("*.jsonl")):
+        for line in log.read_text().splitlines():
+            row = json.loads(line)
+            row["role"] = _role(row)
+            row["pid"] = log.stem
+            rows.append(row)
     rows.sort(key=lambda r: -r["excl"])
     lines = [
         f"kernels compiled by `{' '.join(argv)}` from an empty cache (process wall {wall:.1f} s)",
-        f"{'kernel':<44} {'incl s':>7} {'excl s':>7}  {'entry point':<28} signature (CPU s)",
+        f"{'kernel':<44} {'incl s':>7} {'excl s':>7}  {'process':<10} {'entry point':<24} "
+        "signature (CPU s)",
     ]
     for r in rows:
         kernel = r["kernel"].replace("cdrr_pin.", "")
         top = r["top"].replace("cdrr_pin.", "").split(".")[-1]
-        lines.append(f"{kernel:<44} {r['incl']:7.2f} {r['excl']:7.2f}  {top:<28} {r['sig']}")
-    total = sum(r["excl"] for r in rows)
-    label = "total (compiles in this process)"
-    lines.append(f"{label:<44} {'':>7} {total:7.2f}  {len(rows)} compiles")
+        lines.append(
+            f"{kernel:<44} {r['incl']:7.2f} {r['excl']:7.2f}  {r['role']:<10} {top:<24} {r['sig']}"
+        )
+    by_process: dict[tuple[str, str], list[float]] = {}
+    for r in rows:
+        by_process.setdefault((r["role"], r["pid"]), []).append(r["excl"])
+    for (role, pid), times in sorted(by_process.items()):
+        label = f"total, {role} (pid {pid})"
+        lines.append(f"{label:<44} {'':>7} {sum(times):7.2f}  {len(times)} compiles")
     tops: dict[str, float] = {}
     for r in rows:
         tops[r["top"]] = tops.get(r["top"], 0.0) + r["excl"]
     for name, t in sorted(tops.items(), key=lambda kv: -kv[1]):
         lines.append(f"  entry point {name.replace('cdrr_pin.', ''):<50} {t:7.2f} s")
-    seen = {(".".join(r["kernel"].split(".")[-2:]), r["sig"]) for r in rows}
-    elsewhere = sorted(_cached_signatures(cache) - seen)
-    lines.append(f"compiled by another process (background compile or worker): {len(elsewhere)}")
-    lines.extend(f"  {name} {sig}" for name, sig in elsewhere)
+    where: dict[tuple[str, str], set[str]] = {}
+    for r in rows:
+        where.setdefault((r["kernel"], r["sig"]), set()).add(r["pid"])
+    twice = sorted(k for k, pids in where.items() if len(pids) > 1)
+    spent = sum(r["excl"] for r in rows if (r["kernel"], r["sig"]) in set(twice))
+    lines.append(f"compiled by more than one process: {len(twice)} ({spent:.2f} s CPU in all)")
+    lines.extend(f"  {name.replace('cdrr_pin.', '')} {sig}" for name, sig in twice)
     return lines
 
 
@@ -197,12 +211,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--full", action="store_true", help="also the default `cdrr-pin reproduce`")
     p.add_argument("--quick", action="store_true", help="a smoke run: one tiny kernel")
     p.add_argument("--kernels-only", action="store_true", help="only the table of compiles")
-    p.add_argument("--probe", help=argparse.SUPPRESS)
-    p.add_argument("rest", nargs="*", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
-    if args.probe:
-        _probe(args.probe, args.rest)
-        return 0
     commands = [["tiny"]] if args.quick else [["reproduce", "--quick"]]
     if args.full and not args.quick:
         commands.append(["reproduce"])

@@ -19,7 +19,8 @@ def test_bench_cold_start_quick_prints_tables():
     # the one kernel of the tiny command, compiled once, found by the compile listener
     rows = [line for line in lines if line.startswith("allocation._kernels.linalg.norm ")]
     assert len(rows) == 1 and "Array(float64, 1, 'C'" in rows[0]
-    assert "compiled by another process (background compile or worker): 0" in lines
+    assert any(line.startswith("total, command (pid ") for line in lines)
+    assert "compiled by more than one process: 0 (0.00 s CPU in all)" in lines
     first = [line for line in lines if line.startswith("tiny ")]
     assert len(first) == 1 and first[0].endswith("x")
     assert any(line.startswith("matplotlib font cache") for line in lines)
