@@ -29,6 +29,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -172,17 +173,29 @@ def kernel_table(argv: list[str], tmp: Path) -> list[str]:
     return lines
 
 
-def first_vs_warm(argv: list[str], tmp: Path, label: str) -> list[str]:
-    """Table 2 for one command: first run from an empty cache, then a warm run."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp / f"{label}-cache")}
-    cmd = _command(argv, str(tmp / f"{label}-out"))
-    first = _timed(cmd, env)
-    warm = _timed(cmd, env)
+def first_vs_warm(argv: list[str], tmp: Path, label: str, repeat: int = 1) -> list[str]:
+    """Table 2 for one command: a first run from an empty cache, then a warm run, ``repeat``
+    times in turn (a new empty cache each time); one line per pair, then the median and the
+    largest of the ratios when there are several (the machine's load changes between pairs
+    more than within one)."""
     name = " ".join(argv)
-    return [
-        f"{name:<28} {first[0]:8.1f} {first[1]:8.1f} {warm[0]:8.1f} {warm[1]:8.1f} "
-        f"{first[0] / warm[0]:7.2f}x {first[1] / warm[1]:7.2f}x"
-    ]
+    lines, ratios = [], []
+    for k in range(repeat):
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp / f"{label}-{k}-cache")}
+        cmd = _command(argv, str(tmp / f"{label}-{k}-out"))
+        first = _timed(cmd, env)
+        warm = _timed(cmd, env)
+        ratios.append((first[0] / warm[0], first[1] / warm[1]))
+        lines.append(
+            f"{name:<28} {first[0]:8.1f} {first[1]:8.1f} {warm[0]:8.1f} {warm[1]:8.1f} "
+            f"{ratios[-1][0]:7.2f}x {ratios[-1][1]:7.2f}x"
+        )
+    if repeat > 1:
+        for what, pick in (("median", statistics.median), ("largest", max)):
+            wall, cpu = pick(r[0] for r in ratios), pick(r[1] for r in ratios)
+            label = f"  {what} of {repeat} pairs"
+            lines.append(f"{label:<65} {wall:7.2f}x {cpu:7.2f}x")
+    return lines
 
 
 def _empty_then_warm(label: str, code: str, var: str, folder: Path) -> str:
@@ -211,6 +224,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--full", action="store_true", help="also the default `cdrr-pin reproduce`")
     p.add_argument("--quick", action="store_true", help="a smoke run: one tiny kernel")
     p.add_argument("--kernels-only", action="store_true", help="only the table of compiles")
+    p.add_argument("--repeat", type=int, default=1, help="first/warm pairs per command")
     args = p.parse_args(argv)
     commands = [["tiny"]] if args.quick else [["reproduce", "--quick"]]
     if args.full and not args.quick:
@@ -226,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
         heads = ("wall 1st", "CPU 1st", "wall", "CPU", "wall x", "CPU x")
         print(f"{'command':<28} " + " ".join(f"{h:>8}" for h in heads))
         for i, cmd in enumerate(commands):
-            print("\n".join(first_vs_warm(cmd, tmp, f"run{i}")), flush=True)
+            print("\n".join(first_vs_warm(cmd, tmp, f"run{i}", args.repeat)), flush=True)
         print()
         print("other first-run costs")
         print("\n".join(other_costs(tmp, args.quick)))
