@@ -22,10 +22,12 @@ The cache:
   or constant in *another* file changed would load stale machine code. Here the cache
   directory of every kernel is ``numba-<hash>``, with ``<hash>`` a hash of all the kernel
   sources (:func:`kernel_source_hash`), so any change to any of them starts a fresh cache.
-  The directory is ``__pycache__/numba-<hash>`` beside the source file (or, under
-  ``NUMBA_CACHE_DIR`` when that is set, or numba's per-user cache when ``__pycache__`` is
-  read-only); the caches of the last :data:`KEEP_CACHES` source versions are kept (switching
-  branches back and forth does not recompile), older ones are removed.
+  The directory is under ``NUMBA_CACHE_DIR`` when that is set; else ``__pycache__/numba-<hash>``
+  beside the source file in a source checkout or an editable install; else (an installed
+  copy, whose folder belongs to the installer, or a read-only tree) in numba's per-user cache
+  (``~/.cache/numba`` on Linux), in a folder named after the source folder's path. The caches
+  of the last :data:`KEEP_CACHES` source versions are kept (switching branches back and forth
+  does not recompile), older ones are removed.
 - with no writable cache directory at all, the kernels are compiled in every process, and one
   warning says how to give them a cache.
 - ``error_model="numpy"``: a division by zero gives inf/NaN as in numpy instead of raising;
@@ -158,16 +160,35 @@ class _UserDirLocator(_HashedLocator):
         return Path(user_dir) / cls.get_suitable_cache_subpath(py_file)
 
 
+def _installed_dirs() -> tuple[Path, ...]:
+    """The folders installers own (the environment's and the user's site-packages)."""
+    import site
+    import sysconfig
+
+    found = {sysconfig.get_paths().get(k) for k in ("purelib", "platlib")}
+    try:
+        found.add(site.getusersitepackages())
+    except AttributeError:  # a virtualenv's old site.py
+        pass
+    return tuple(Path(p).resolve() for p in found if p)
+
+
 class _InTreeLocator(_HashedLocator):
-    """In ``__pycache__`` beside the source file."""
+    """In ``__pycache__`` beside the source file: a source checkout or an editable install,
+    never an installed copy (``pip uninstall`` would leave the cache folders behind, and a
+    ``cdrr_pin`` folder holding only them is imported as an empty namespace package that hides
+    a later editable install)."""
 
     @classmethod
     def _root_for(cls, py_file: str) -> Path | None:
-        return Path(py_file).parent / "__pycache__"
+        source = Path(py_file).resolve()
+        if any(source.is_relative_to(d) for d in _installed_dirs()):
+            return None
+        return source.parent / "__pycache__"
 
 
 class _UserWideLocator(_HashedLocator):
-    """In numba's per-user cache folder (a read-only installation)."""
+    """In numba's per-user cache folder (an installed copy, or a read-only source tree)."""
 
     @classmethod
     def _root_for(cls, py_file: str) -> Path | None:

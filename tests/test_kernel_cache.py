@@ -117,3 +117,24 @@ def test_pruning_never_removes_a_file_numba_did_not_write(tmp_path: Path) -> Non
     _jit._prune(tmp_path, tmp_path / names[0])
     assert mine.read_text() == "keep"
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([*names[:3], names[-1]])
+
+
+@pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="no dispatcher")
+def test_an_installed_copy_is_cached_outside_its_folder(monkeypatch, tmp_path: Path) -> None:
+    """Never in site-packages: pip uninstall would leave the cache folders, and a cdrr_pin
+    folder holding only them is imported as an empty namespace package."""
+    from numba.core.caching import _CacheLocator
+
+    from cdrr_pin._jit import KernelCache
+
+    fn = exact_kernels.exact_into.py_func
+    source = Path(fn.__code__.co_filename).resolve()
+    monkeypatch.setattr(_jit._numba_config, "CACHE_DIR", "")  # no NUMBA_CACHE_DIR
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))  # numba's per-user cache (Linux)
+    checkout = Path(KernelCache(fn).cache_path)
+    assert checkout.parent == source.parent / "__pycache__"
+    monkeypatch.setattr(_jit, "_installed_dirs", lambda: (_jit.PACKAGE_DIR.parent,))
+    installed = Path(KernelCache(fn).cache_path)
+    assert installed.name == f"numba-{_jit.kernel_source_hash()}"
+    assert installed.is_relative_to(tmp_path) and not installed.is_relative_to(source.parent)
+    assert installed.parent.name == Path(_CacheLocator.get_suitable_cache_subpath(str(source))).name
