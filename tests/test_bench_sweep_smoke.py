@@ -19,3 +19,6 @@ def test_bench_sweep_quick_prints_table():
     assert [r[0] for r in rows] == ["1", "2"]
     assert all(r[1] == "4" for r in rows)  # 2 samples x 2 controllers each time
     assert "speed-up, 2 workers vs 1:" in out.stdout
+    cost = [line for line in out.stdout.splitlines() if line.startswith("one task: ")]
+    assert len(cost) == 1 and " kB pickled, " in cost[0] and "with its plan (" in cost[0]
+    assert float(cost[0].split()[2]) > 0  # kB
