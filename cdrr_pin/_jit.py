@@ -160,16 +160,26 @@ class _UserDirLocator(_HashedLocator):
         return Path(user_dir) / cls.get_suitable_cache_subpath(py_file)
 
 
-def _installed_dirs() -> tuple[Path, ...]:
-    """The folders installers own (the environment's and the user's site-packages)."""
+def _installed_dirs(package_dir: Path | None = None) -> tuple[Path, ...]:
+    """The folders installers own: the environment's, the system's and the user's
+    site-packages, and the folder holding ``package_dir`` (this package) when an installer put
+    it there, wherever that is (``pip install --target``, ``--prefix``, a system dist-packages
+    seen from a virtual environment): an installer writes the package's ``.dist-info`` beside
+    it, which a checkout or an editable install does not have."""
     import site
     import sysconfig
 
+    package_dir = PACKAGE_DIR if package_dir is None else package_dir
     found = {sysconfig.get_paths().get(k) for k in ("purelib", "platlib")}
-    try:
-        found.add(site.getusersitepackages())
-    except AttributeError:  # a virtualenv's old site.py
-        pass
+    for getter in ("getusersitepackages", "getsitepackages"):
+        try:
+            listed = getattr(site, getter)()
+        except AttributeError:  # a virtualenv's old site.py
+            continue
+        found.update([listed] if isinstance(listed, str) else listed)
+    parent = package_dir.parent
+    if any(parent.glob(package_dir.name + "-*.dist-info")):
+        found.add(str(parent))
     return tuple(Path(p).resolve() for p in found if p)
 
 

@@ -138,3 +138,25 @@ def test_an_installed_copy_is_cached_outside_its_folder(monkeypatch, tmp_path: P
     assert installed.name == f"numba-{_jit.kernel_source_hash()}"
     assert installed.is_relative_to(tmp_path) and not installed.is_relative_to(source.parent)
     assert installed.parent.name == Path(_CacheLocator.get_suitable_cache_subpath(str(source))).name
+
+
+def test_a_copy_installed_anywhere_is_known_by_its_dist_info(monkeypatch, tmp_path: Path) -> None:
+    """pip install --target DIR (or --prefix, or a system dist-packages seen from a venv) puts
+    the package outside every site-packages folder Python reports; the installer's .dist-info
+    beside it says it is an installed copy, which a checkout never has."""
+    target = tmp_path / "target"
+    package = target / "cdrr_pin"
+    source = package / "allocation" / "_kernels" / "exact.py"
+    source.parent.mkdir(parents=True)
+    source.write_text("")
+    monkeypatch.setattr(_jit, "PACKAGE_DIR", package)
+    assert target.resolve() not in _jit._installed_dirs()  # a checkout: beside the sources
+    assert _jit._InTreeLocator._root_for(str(source)) == source.parent / "__pycache__"
+    (target / "cdrr_pin-0.1.0.dist-info").mkdir()  # what pip install --target DIR writes
+    assert target.resolve() in _jit._installed_dirs()
+    assert _jit._InTreeLocator._root_for(str(source)) is None  # numba's per-user folder
+    (tmp_path / "checkout").mkdir()  # a dist-info of another folder's package does not count
+    (tmp_path / "checkout" / "other-1.0.dist-info").mkdir()
+    assert (tmp_path / "checkout").resolve() not in _jit._installed_dirs(
+        tmp_path / "checkout" / "cdrr_pin"
+    )
