@@ -510,3 +510,40 @@ def test_frozen_parameters_stay_read_only_in_copies_and_pickles(name, robot):
         args = (0.0, q, v, q + 0.01, v * 0.5, np.array([0.1, 0.0, -0.1]))
         np.testing.assert_array_equal(twin.torque(*args), ctrl.torque(*args))
         ctrl.reset()
+
+
+class _Slotted(Controller):
+    """A user's controller with __slots__ (module level: pickle finds classes by name)."""
+
+    __slots__ = ("gain", "limit")
+    name = "slotted"
+
+    def __init__(self) -> None:
+        self.gain = 2.5
+        self.limit = np.array([1.0, 2.0])
+        self.limit.setflags(write=False)
+        self.bias = np.array([0.5])  # in __dict__, writable
+
+    def torque(self, t, q, v, q_d, v_d, a_d):
+        return self.gain * (q_d - q)
+
+    def params(self):
+        return {"gain": self.gain}
+
+
+def test_a_subclass_with_slots_keeps_them_in_copies_and_pickles():
+    # FrozenArrays' state must carry a subclass's __slots__ as pickle's default does (the
+    # second dict of the state), frozen arrays among them staying read-only
+    import copy
+    import pickle
+
+    ctrl = _Slotted()
+    for twin in (copy.copy(ctrl), copy.deepcopy(ctrl), pickle.loads(pickle.dumps(ctrl))):
+        assert twin.gain == 2.5
+        np.testing.assert_array_equal(twin.limit, [1.0, 2.0])
+        assert not twin.limit.flags.writeable
+        assert twin.bias.flags.writeable
+    # a state written before FrozenArrays (no list of frozen names) still loads
+    old = _Slotted.__new__(_Slotted)
+    old.__setstate__(({"bias": np.array([0.5])}, {"gain": 1.0}))
+    assert old.gain == 1.0 and old.bias.flags.writeable

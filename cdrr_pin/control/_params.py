@@ -60,6 +60,21 @@ def positive_array(
     return arr
 
 
+def _slot_names(cls: type) -> tuple[str, ...]:
+    """The attributes of the ``__slots__`` of ``cls`` and its bases (names mangled as Python
+    stores them), as pickle's default state lists them."""
+    names = []
+    for c in cls.__mro__:
+        slots = c.__dict__.get("__slots__", ())
+        for name in (slots,) if isinstance(slots, str) else slots:
+            if name in ("__dict__", "__weakref__"):
+                continue
+            if name.startswith("__") and not name.endswith("__"):
+                name = f"_{c.__name__.lstrip('_')}{name}"
+            names.append(name)
+    return tuple(names)
+
+
 class FrozenArrays:
     """Keeps the object's read-only arrays read-only in its copies and pickles.
 
@@ -69,18 +84,28 @@ class FrozenArrays:
     type of its own), and each type compiles once more (about 0.2 s per kernel and type).
     """
 
-    def __getstate__(self) -> dict[str, Any]:
+    def __getstate__(self) -> dict[str, Any] | tuple[dict[str, Any], dict[str, Any]]:
+        # the instance's attributes, and, as pickle's default state, those of a subclass's
+        # __slots__ in a second dict (without it, a copy would lose them)
         state = dict(self.__dict__)
+        slots = {k: getattr(self, k) for k in _slot_names(type(self)) if hasattr(self, k)}
         state["_frozen_arrays"] = tuple(
-            k for k, v in state.items() if isinstance(v, np.ndarray) and not v.flags.writeable
+            k
+            for k, v in (*state.items(), *slots.items())
+            if isinstance(v, np.ndarray) and not v.flags.writeable
         )
-        return state
+        return (state, slots) if slots else state
 
-    def __setstate__(self, state: dict[str, Any]) -> None:
+    def __setstate__(self, state: dict[str, Any] | tuple[Any, dict[str, Any]]) -> None:
+        state, slots = state if isinstance(state, tuple) else (state, {})
+        state = dict(state or {})
         frozen = state.pop("_frozen_arrays", ())
         self.__dict__.update(state)
+        for k, v in slots.items():
+            setattr(self, k, v)
+        restored = {**state, **slots}  # not getattr: a property may shadow an attribute
         for k in frozen:
-            self.__dict__[k].setflags(write=False)
+            restored[k].setflags(write=False)
 
 
 def positive_float(name: str, value: object, *, units: str) -> float:
