@@ -128,6 +128,55 @@ def test_row_kernel_waits_for_the_process_compiling_it(monkeypatch) -> None:
     assert fn(np.eye(2), np.ones(2), 10.0) and not fn(np.eye(2), np.array([1.0, np.nan]), 10.0)
 
 
+def test_a_second_thread_waits_for_the_process_too(monkeypatch) -> None:
+    """Two threads binding the kernel while its process compiles (a thread pool of
+    simulations): both wait for it, neither compiles it here meanwhile."""
+    import threading
+
+    from cdrr_pin.allocation import row_kernels
+
+    entered, release = threading.Event(), threading.Event()
+
+    class Process:
+        def wait(self) -> int:
+            entered.set()
+            release.wait(10.0)
+            return 0
+
+    seen: list[bool] = []  # whether the process had ended when a thread compiled
+    monkeypatch.setattr(
+        row_kernels._jit, "compiled_for", lambda fn, *a: seen.append(release.is_set())
+    )
+    monkeypatch.setitem(row_kernels._pending, "inputs_ok", Process())
+    bind = row_kernels.row_kernel.__wrapped__  # the cache would hide the second call
+    first = threading.Thread(target=bind, args=("inputs_ok",))
+    first.start()
+    assert entered.wait(10.0)
+    second = threading.Thread(target=bind, args=("inputs_ok",))
+    second.start()
+    second.join(0.5)  # the old code compiled at once here: the first had taken the process
+    release.set()
+    first.join(10.0)
+    second.join(10.0)
+    assert seen == [True, True] and "inputs_ok" not in row_kernels._pending
+
+
+def test_a_forked_child_does_not_inherit_the_parents_compiles(monkeypatch) -> None:
+    """The parent's compile processes are not a forked child's children: it neither waits for
+    them nor kills them at its exit."""
+    import os
+
+    from cdrr_pin.allocation import row_kernels
+
+    monkeypatch.setitem(row_kernels._pending, "exact_into", object())
+    pid = os.fork()
+    if pid == 0:  # the child: report and leave at once (no pytest clean-up here)
+        os._exit(0 if not row_kernels._pending else 1)
+    _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0
+    assert "exact_into" in row_kernels._pending  # the parent's own is untouched
+
+
 def test_nothing_compiles_in_the_background_when_it_is_cached(monkeypatch) -> None:
     """An entry point already compiled here (or cached) starts no process."""
     from cdrr_pin.allocation import row_kernels

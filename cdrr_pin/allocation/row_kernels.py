@@ -84,9 +84,12 @@ def row_kernel(name: str) -> Callable[..., Any]:
     this waits for that process first (if it failed, the kernel compiles here).
     """
     fn, example = _example(name)
-    process = _pending.pop(name, None)
+    process = _pending.get(name)
     if process is not None:
+        # removed only once it ended: another thread binding the kernel meanwhile (a thread
+        # pool of simulations, Dask's threads) waits too instead of compiling it a second time
         process.wait()
+        _pending.pop(name, None)
     return _jit.compiled_for(fn, *example)
 
 
@@ -159,3 +162,7 @@ def _stop_pending() -> None:
 
 
 atexit.register(_stop_pending)
+# a forked child (multiprocessing's fork, os.fork) is not the parent of the parent's compile
+# processes: it neither waits for them (a Popen copied while a thread of the parent waited on
+# it holds its lock for good) nor kills them at its exit
+os.register_at_fork(after_in_child=_pending.clear)
