@@ -259,3 +259,26 @@ def test_the_background_compile_ends_with_its_parent(tmp_path, end) -> None:
         time.sleep(0.2)
     os.kill(pid, 9)
     raise AssertionError(f"the background compile (pid {pid}) outlived its parent by 10 s")
+
+
+def test_the_child_imports_this_cdrr_pin_after_a_chdir(monkeypatch, tmp_path) -> None:
+    """A relative sys.path entry ('' of python -c or a REPL) finds another folder once the
+    parent changed directory: the child must still import the parent's cdrr_pin (its kernels'
+    hash and cache folder), not a cdrr_pin it finds in the new working directory."""
+    from pathlib import Path
+
+    from cdrr_pin import _jit
+    from cdrr_pin.allocation import row_kernels
+
+    fake = tmp_path / "cdrr_pin"
+    fake.mkdir()
+    marker = tmp_path / "imported-the-wrong-cdrr_pin"
+    (fake / "__init__.py").write_text(f"open({str(marker)!r}, 'w').close()\n")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(row_kernels.sys, "path", ["", Path("not-a-str"), *row_kernels.sys.path])
+    monkeypatch.setattr(row_kernels._jit, "notice_compiling", lambda: None)
+    row_kernels._start(("inputs_ok",))  # its callees are few: loaded or compiled in seconds
+    process = row_kernels._pending.pop("inputs_ok")
+    assert process.wait(120) == 0
+    assert not marker.exists()
+    assert row_kernels._child_path()[0] == str(_jit.PACKAGE_DIR.parent)

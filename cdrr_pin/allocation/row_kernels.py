@@ -128,16 +128,25 @@ from cdrr_pin.allocation.row_kernels import row_kernel
 for name in {names!r}:
     row_kernel(name)
 """
-"""The background compile's program (``python -c``): this process's ``sys.path`` (the same
-``cdrr_pin``, so the same cache folder), and a watch on its parent."""
+"""The background compile's program (``python -c``): this process's ``sys.path`` behind the
+folder holding this ``cdrr_pin`` (the same package, so the same cache folder, also after a
+``chdir`` that moved what a relative entry such as ``''`` finds), and a watch on its parent."""
+
+
+def _child_path() -> list[str]:
+    """The child's ``sys.path``: this package's folder first, then this process's text entries
+    (an entry of another type, which ``repr`` would not write as a literal, is left out)."""
+    return [str(_jit.PACKAGE_DIR.parent), *(p for p in sys.path if isinstance(p, str))]
 
 
 def _start(todo: tuple[str, ...]) -> None:
     """The process compiling ``todo`` (nothing when none can be started), and meanwhile, here,
     the kernels it would compile last (:func:`_parts`)."""
+    if not sys.executable:  # an embedded interpreter that cannot name itself
+        return
     try:
         process = subprocess.Popen(
-            [sys.executable, "-c", _CHILD.format(path=sys.path, names=todo)],
+            [sys.executable, "-c", _CHILD.format(path=_child_path(), names=todo)],
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
