@@ -152,6 +152,12 @@ class _HashedLocator(_CacheLocator):
 class _UserDirLocator(_HashedLocator):
     """Under ``NUMBA_CACHE_DIR`` when the user set it (as numba's own cache does)."""
 
+    user_dir = ""  # the NUMBA_CACHE_DIR it was made under (for cache_environment)
+
+    def __init__(self, py_func: Any, root: Path) -> None:
+        super().__init__(py_func, root)
+        self.user_dir = str(getattr(_numba_config, "CACHE_DIR", ""))
+
     @classmethod
     def _root_for(cls, py_file: str) -> Path | None:
         user_dir = getattr(_numba_config, "CACHE_DIR", "")
@@ -338,6 +344,21 @@ def cache_dir(fn: Any) -> str | None:
     """The folder where kernel ``fn`` is cached (None when it is not cached)."""
     cache = getattr(fn, "_cache", None)
     return cache.cache_path if isinstance(cache, KernelCache) else None
+
+
+def cache_environment(fn: Any) -> dict[str, str]:
+    """This process's environment, with ``NUMBA_CACHE_DIR`` as it was when kernel ``fn``'s
+    cache folder was chosen: another process started with it (the background compile) caches
+    ``fn`` where this one looks for it, also when ``NUMBA_CACHE_DIR`` was set, changed or
+    removed since (numba rereads it at each compile; the folder of an imported kernel stays)."""
+    env = dict(os.environ)
+    cache = getattr(fn, "_cache", None)
+    locator = getattr(getattr(cache, "_impl", None), "locator", None)
+    if isinstance(locator, _UserDirLocator):
+        env["NUMBA_CACHE_DIR"] = locator.user_dir
+    elif isinstance(locator, _HashedLocator):
+        env.pop("NUMBA_CACHE_DIR", None)
+    return env
 
 
 def compiled_for(fn: F, *example: Any) -> F:

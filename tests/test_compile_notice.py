@@ -282,3 +282,44 @@ def test_the_child_imports_this_cdrr_pin_after_a_chdir(monkeypatch, tmp_path) ->
     assert process.wait(120) == 0
     assert not marker.exists()
     assert row_kernels._child_path()[0] == str(_jit.PACKAGE_DIR.parent)
+
+
+def test_the_child_caches_where_this_process_looks(monkeypatch, tmp_path) -> None:
+    """NUMBA_CACHE_DIR set after the kernels were imported (a notebook's os.environ): this
+    process still looks in the folder chosen at import, so the child must cache there too, not
+    under the new NUMBA_CACHE_DIR (the parent would wait for it, then compile anyway)."""
+    from pathlib import Path
+
+    from cdrr_pin import _jit
+    from cdrr_pin.allocation import row_kernels
+
+    fn = row_kernels._example("inputs_ok")[0]
+    if not isinstance(getattr(fn, "_cache", None), _jit.KernelCache):
+        pytest.skip("no kernel cache in this process")
+    here = Path(_jit.cache_dir(fn))
+    assert not here.is_relative_to(tmp_path)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(row_kernels._jit, "notice_compiling", lambda: None)
+    row_kernels._start(("inputs_ok",))
+    process = row_kernels._pending.pop("inputs_ok")
+    assert process.wait(120) == 0
+    assert not list(tmp_path.rglob("*.nbi"))  # nothing cached where this process never looks
+    env = _jit.cache_environment(fn)
+    assert "NUMBA_CACHE_DIR" not in env or Path(env["NUMBA_CACHE_DIR"]) in here.parents
+
+
+def test_a_cache_under_numba_cache_dir_is_passed_on_after_it_was_unset(monkeypatch) -> None:
+    """The other way round: kernels cached under NUMBA_CACHE_DIR at import, the variable
+    removed since: the child is given the folder this process uses."""
+    from types import SimpleNamespace
+
+    from cdrr_pin import _jit
+
+    locator = _jit._UserDirLocator.__new__(_jit._UserDirLocator)
+    locator.user_dir = "/somewhere/numba-cache"
+    fn = SimpleNamespace(_cache=SimpleNamespace(_impl=SimpleNamespace(locator=locator)))
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    assert _jit.cache_environment(fn)["NUMBA_CACHE_DIR"] == "/somewhere/numba-cache"
+    monkeypatch.setenv("NUMBA_CACHE_DIR", "/elsewhere")
+    assert _jit.cache_environment(fn)["NUMBA_CACHE_DIR"] == "/somewhere/numba-cache"
+    assert _jit.cache_environment(object())["NUMBA_CACHE_DIR"] == "/elsewhere"  # no cache: as is

@@ -147,6 +147,7 @@ def _start(todo: tuple[str, ...]) -> None:
     try:
         process = subprocess.Popen(
             [sys.executable, "-c", _CHILD.format(path=_child_path(), names=todo)],
+            env=_jit.cache_environment(_example(todo[0])[0]),  # this process's cache folder
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
