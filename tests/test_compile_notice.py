@@ -323,3 +323,41 @@ def test_a_cache_under_numba_cache_dir_is_passed_on_after_it_was_unset(monkeypat
     monkeypatch.setenv("NUMBA_CACHE_DIR", "/elsewhere")
     assert _jit.cache_environment(fn)["NUMBA_CACHE_DIR"] == "/somewhere/numba-cache"
     assert _jit.cache_environment(object())["NUMBA_CACHE_DIR"] == "/elsewhere"  # no cache: as is
+
+
+def test_threads_preparing_at_once_start_one_process(monkeypatch) -> None:
+    """Two threads of one process preparing cases on an empty cache (Dask's threads): one
+    process compiles the exact method, both are told it is pending (the old check-then-start
+    let both start one, the first left to run for nobody, out of _pending)."""
+    import threading
+    import time
+
+    from cdrr_pin.allocation import row_kernels
+
+    started: list[object] = []
+
+    class Popen:
+        def __init__(self, *args, **kwargs) -> None:
+            time.sleep(0.3)  # the window in which the other thread checked
+            started.append(self)
+
+    monkeypatch.setattr(row_kernels, "_pending", {})
+    monkeypatch.setattr(row_kernels.subprocess, "Popen", Popen)
+    monkeypatch.setattr(row_kernels.os, "cpu_count", lambda: 4)
+    monkeypatch.setattr(row_kernels._jit, "is_cached", lambda fn, *a: False)
+    monkeypatch.setattr(row_kernels._jit, "cache_dir", lambda fn: "somewhere")
+    monkeypatch.setattr(row_kernels._jit, "notice_compiling", lambda: None)
+    monkeypatch.setattr(row_kernels, "_parts", lambda name: ())
+    told: list[tuple[str, ...]] = []
+    threads = [
+        threading.Thread(
+            target=lambda: told.append(row_kernels.compile_in_background(("exact_into",)))
+        )
+        for _ in range(2)
+    ]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(10.0)
+    assert len(started) == 1 and told == [("exact_into",), ("exact_into",)]
+    assert row_kernels._pending == {"exact_into": started[0]}

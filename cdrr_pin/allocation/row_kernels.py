@@ -23,6 +23,7 @@ import functools
 import os
 import subprocess
 import sys
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -103,17 +104,22 @@ def compile_in_background(names: tuple[str, ...]) -> tuple[str, ...]:
     """
     if (os.cpu_count() or 1) < 2:
         return ()
-    todo = []
-    for name in names:
-        if name not in BACKGROUND or name in _pending:
-            continue
-        fn, example = _example(name)
-        if _jit.cache_dir(fn) is None or _jit.is_cached(fn, *example):
-            continue
-        todo.append(name)
-    if todo:
-        _start(tuple(todo))
+    with _starting:  # threads preparing cases at once (Dask's) start one process, not several
+        todo = []
+        for name in names:
+            if name not in BACKGROUND or name in _pending:
+                continue
+            fn, example = _example(name)
+            if _jit.cache_dir(fn) is None or _jit.is_cached(fn, *example):
+                continue
+            todo.append(name)
+        started = bool(todo) and _spawn(tuple(todo))
+    if started:
+        _compile_parts(tuple(todo))
     return tuple(name for name in names if name in _pending)
+
+
+_starting = threading.Lock()  # guards the check-and-start of compile_in_background
 
 
 _CHILD = """import os, sys, threading, time
@@ -142,8 +148,15 @@ def _child_path() -> list[str]:
 def _start(todo: tuple[str, ...]) -> None:
     """The process compiling ``todo`` (nothing when none can be started), and meanwhile, here,
     the kernels it would compile last (:func:`_parts`)."""
+    if _spawn(todo):
+        _compile_parts(todo)
+
+
+def _spawn(todo: tuple[str, ...]) -> bool:
+    """Start the process compiling ``todo`` and register it in ``_pending`` (False: none could
+    be started)."""
     if not sys.executable:  # an embedded interpreter that cannot name itself
-        return
+        return False
     try:
         process = subprocess.Popen(
             [sys.executable, "-c", _CHILD.format(path=_child_path(), names=todo)],
@@ -153,10 +166,15 @@ def _start(todo: tuple[str, ...]) -> None:
             stderr=subprocess.DEVNULL,
         )
     except OSError:  # no process to be had: everything compiles here
-        return
+        return False
     _jit.notice_compiling()
     for name in todo:
         _pending[name] = process
+    return True
+
+
+def _compile_parts(todo: tuple[str, ...]) -> None:
+    """Here, while the process compiles ``todo``: the kernels it would compile last."""
     for name in todo:
         for fn, example in _parts(name):
             _jit.compiled_for(fn, *example)
