@@ -38,6 +38,7 @@ The cache:
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import os
@@ -45,7 +46,7 @@ import re
 import stat
 import sys
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any, ClassVar, TypeVar, cast
 
@@ -250,14 +251,51 @@ class KernelCache(FunctionCache):
             notice_compiling()
         return found
 
+    def save_overload(self, sig: Any, data: Any) -> None:
+        """numba's save, under an exclusive lock on the cache folder (:data:`SAVE_LOCK`).
+
+        numba reads a kernel's index, names a new data file after the number of entries and
+        writes the index back: two processes saving two signatures of one kernel at once (the
+        background compile and this one) could both take the same name, and the index would
+        then point one signature at the other's machine code.
+        """
+        with _locked(Path(self.cache_path) / SAVE_LOCK):
+            super().save_overload(sig, data)
+
+
+SAVE_LOCK = "save.lock"
+"""The lock file of a cache folder: held while a kernel's index and data are written."""
+
+
+@contextlib.contextmanager
+def _locked(path: Path) -> Iterator[None]:
+    """An exclusive ``flock`` on ``path`` for the block (none where there is no ``fcntl``, or
+    when the file cannot be opened: numba's own save then runs unguarded, as without us)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        yield
+        return
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError:
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
 
 _CACHE_DIR = re.compile(r"^numba-[0-9a-f]{16}$")
-_CACHE_FILE = re.compile(r"^.+\.(?:nbi|nbc)(?:\.tmp\.[0-9a-f]{16})?$")
+_CACHE_FILE = re.compile(r"^(?:.+\.(?:nbi|nbc)(?:\.tmp\.[0-9a-f]{16})?|save\.lock)$")
 
 
 def _remove_cache_dir(path: Path) -> None:
     """Remove one ``numba-<hash>`` cache folder if it holds only numba's cache files (index
-    ``.nbi``, data ``.nbc`` and their temporary files): nothing recursive, no other file."""
+    ``.nbi``, data ``.nbc`` and their temporary files) and :data:`SAVE_LOCK`: nothing
+    recursive, no other file."""
     try:
         entries = list(path.iterdir())
         if not all(_CACHE_FILE.match(e.name) and stat.S_ISREG(e.lstat().st_mode) for e in entries):

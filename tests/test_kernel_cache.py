@@ -160,3 +160,29 @@ def test_a_copy_installed_anywhere_is_known_by_its_dist_info(monkeypatch, tmp_pa
     assert (tmp_path / "checkout").resolve() not in _jit._installed_dirs(
         tmp_path / "checkout" / "cdrr_pin"
     )
+
+
+@pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="no dispatcher")
+def test_a_save_waits_for_the_folder_lock(monkeypatch, tmp_path: Path) -> None:
+    """Two processes saving two signatures of one kernel at once could give both the same
+    data file: a save holds the cache folder's lock (here held by the test first)."""
+    import fcntl
+    import threading
+
+    from numba.core.caching import FunctionCache
+
+    from cdrr_pin._jit import SAVE_LOCK, KernelCache
+
+    monkeypatch.setattr(_jit._numba_config, "CACHE_DIR", str(tmp_path))
+    cache = KernelCache(exact_kernels.exact_into.py_func)
+    saved = threading.Event()
+    monkeypatch.setattr(FunctionCache, "save_overload", lambda self, sig, data: saved.set())
+    with open(Path(cache.cache_path) / SAVE_LOCK, "a") as held:
+        fcntl.flock(held, fcntl.LOCK_EX)
+        saver = threading.Thread(target=cache.save_overload, args=(None, None))
+        saver.start()
+        assert not saved.wait(0.5)  # blocked behind the lock
+    saver.join(10.0)
+    assert saved.is_set()
+    _jit._remove_cache_dir(Path(cache.cache_path))  # the lock file is the cache's own
+    assert not Path(cache.cache_path).exists()
