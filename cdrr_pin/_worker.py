@@ -1,4 +1,5 @@
-"""The worker process of :class:`cdrr_pin.executor.LocalExecutor` (``python -m cdrr_pin._worker``).
+"""The worker process of :class:`cdrr_pin.executor.LocalExecutor` (its :func:`main`, started
+with :func:`cdrr_pin._child.python_command`: this ``cdrr_pin``, not one in the current folder).
 
 Protocol: frames of an 8-byte little-endian length and a pickle, on two pipes the parent passes
 by file descriptor (the worker's stdout and stderr stay the parent's, for warnings). The first

@@ -11,7 +11,8 @@ argument and wait for the first handles to finish; they never know which backend
 A running task reports progress with :func:`cdrr_pin.reporting.report` (e.g. the simulated
 time of a long case); the caller collects it with :meth:`Executor.drain`.
 
-Local workers are processes of their own session (``python -m cdrr_pin._worker``): a Ctrl-C at
+Local workers are processes of their own session (:mod:`cdrr_pin._worker`, started by
+:func:`cdrr_pin._child.python_command`): a Ctrl-C at
 the terminal reaches only the parent, at any moment, also while workers start. The parent
 decides: :meth:`Executor.abandon` kills the workers, :meth:`Executor.close` lets them finish
 their task and exit. Workers never outlive the parent: the kernel kills them when it dies
@@ -42,6 +43,7 @@ from concurrent.futures import wait as futures_wait
 from types import TracebackType
 from typing import IO, Any
 
+from cdrr_pin._child import python_command
 from cdrr_pin._frames import recv_frame, send_frame
 from cdrr_pin._moved import moved_getattr
 from cdrr_pin._scheduler import check_scheduler_address, close_quietly, probe_scheduler
@@ -123,14 +125,12 @@ class _Worker:
         from_child_r, from_child_w = os.pipe()
         try:
             self.proc = subprocess.Popen(
-                [
-                    sys.executable,
-                    "-m",
-                    "cdrr_pin._worker",
+                python_command(  # this cdrr_pin, not one in the current directory
+                    "from cdrr_pin._worker import main\nsys.exit(main(sys.argv[1:]))",
                     str(to_child_r),
                     str(from_child_w),
                     str(os.getpid()),
-                ],
+                ),
                 stdin=subprocess.DEVNULL,
                 pass_fds=(to_child_r, from_child_w),
                 start_new_session=True,  # terminal signals go to the parent only

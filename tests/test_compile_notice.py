@@ -281,7 +281,9 @@ def test_the_child_imports_this_cdrr_pin_after_a_chdir(monkeypatch, tmp_path) ->
     process = row_kernels._pending.pop("inputs_ok")
     assert process.wait(120) == 0
     assert not marker.exists()
-    assert row_kernels._child_path()[0] == str(_jit.PACKAGE_DIR.parent)
+    from cdrr_pin import _child
+
+    assert _child.child_sys_path()[0] == _child.PACKAGE_PARENT == str(_jit.PACKAGE_DIR.parent)
 
 
 def test_the_child_caches_where_this_process_looks(monkeypatch, tmp_path) -> None:

@@ -266,3 +266,18 @@ def test_run_on_a_dask_cluster_gives_the_local_results(short, local_results, tmp
         assert {k: v for k, v in remote[name].metrics.items() if k not in timing} == {
             k: v for k, v in local[name].metrics.items() if k not in timing
         }
+
+
+def test_a_worker_imports_this_cdrr_pin_not_one_in_the_current_folder(monkeypatch, tmp_path):
+    """Started in a clone of the repository with an installed copy (the README's first
+    command), a worker run as ``python -m`` imported the clone's cdrr_pin: other code and
+    another kernel cache than the parent's (every worker compiled every kernel again)."""
+    import cdrr_pin
+
+    fake = tmp_path / "cdrr_pin"
+    fake.mkdir()
+    (fake / "__init__.py").write_text("raise ImportError('the cdrr_pin of the current folder')\n")
+    monkeypatch.chdir(tmp_path)
+    with LocalExecutor(1) as ex:
+        found = ex.result(ex.submit(eval, "__import__('cdrr_pin').__file__"))
+    assert found == cdrr_pin.__file__

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from cdrr_pin import _jit
+from cdrr_pin._child import python_command
 from cdrr_pin.allocation._kernels import exact as _exact_k
 from cdrr_pin.allocation._kernels import interval as _interval_k
 from cdrr_pin.allocation._kernels import least_wrench_error as _lwe
@@ -122,8 +123,7 @@ def compile_in_background(names: tuple[str, ...]) -> tuple[str, ...]:
 _starting = threading.Lock()  # guards the check-and-start of compile_in_background
 
 
-_CHILD = """import os, sys, threading, time
-sys.path[:] = {path!r}
+_CHILD = """import os, threading, time
 parent = os.getppid()
 def watch():  # the parent gone (killed, even by SIGKILL): stop compiling for nobody
     while os.getppid() == parent:
@@ -134,15 +134,10 @@ from cdrr_pin.allocation.row_kernels import row_kernel
 for name in {names!r}:
     row_kernel(name)
 """
-"""The background compile's program (``python -c``): this process's ``sys.path`` behind the
-folder holding this ``cdrr_pin`` (the same package, so the same cache folder, also after a
-``chdir`` that moved what a relative entry such as ``''`` finds), and a watch on its parent."""
-
-
-def _child_path() -> list[str]:
-    """The child's ``sys.path``: this package's folder first, then this process's text entries
-    (an entry of another type, which ``repr`` would not write as a literal, is left out)."""
-    return [str(_jit.PACKAGE_DIR.parent), *(p for p in sys.path if isinstance(p, str))]
+"""The background compile's program: run with this process's ``sys.path`` behind the folder
+holding this ``cdrr_pin`` (:func:`cdrr_pin._child.python_command`: the same package, so the
+same cache folder, also after a ``chdir`` that moved what a relative entry such as ``''``
+finds), and a watch on its parent."""
 
 
 def _start(todo: tuple[str, ...]) -> None:
@@ -159,7 +154,7 @@ def _spawn(todo: tuple[str, ...]) -> bool:
         return False
     try:
         process = subprocess.Popen(
-            [sys.executable, "-c", _CHILD.format(path=_child_path(), names=todo)],
+            python_command(_CHILD.format(names=todo)),
             env=_jit.cache_environment(_example(todo[0])[0]),  # this process's cache folder
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
