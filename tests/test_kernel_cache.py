@@ -131,9 +131,12 @@ def test_an_installed_copy_is_cached_outside_its_folder(monkeypatch, tmp_path: P
     source = Path(fn.__code__.co_filename).resolve()
     monkeypatch.setattr(_jit._numba_config, "CACHE_DIR", "")  # no NUMBA_CACHE_DIR
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))  # numba's per-user cache (Linux)
-    checkout = Path(KernelCache(fn).cache_path)
-    assert checkout.parent == source.parent / "__pycache__"
+    # this test runs on a checkout or on an installed copy: both cases are set here (the
+    # folder is only named, not created, for the checkout)
+    monkeypatch.setattr(_jit, "_installed_dirs", lambda: ())  # a checkout: nothing installed
+    assert _jit._InTreeLocator._root_for(str(source)) == source.parent / "__pycache__"
     monkeypatch.setattr(_jit, "_installed_dirs", lambda: (_jit.PACKAGE_DIR.parent,))
+    assert _jit._InTreeLocator._root_for(str(source)) is None
     installed = Path(KernelCache(fn).cache_path)
     assert installed.name == f"numba-{_jit.kernel_source_hash()}"
     assert installed.is_relative_to(tmp_path) and not installed.is_relative_to(source.parent)
