@@ -47,6 +47,7 @@ from cdrr_pin.sweep import (
     summarize,
     vary,
 )
+from cdrr_pin.sweep.config import definition_digest
 from cdrr_pin.sweep.task import task_key
 
 SWEEPS = Path(__file__).parent / "sweeps"
@@ -521,3 +522,22 @@ def test_executor_arguments_are_checked():
         DaskExecutor()
     with pytest.raises(InvalidArgument, match="--workers applies to the local pool"):
         make_executor(2, "tcp://127.0.0.1:1")
+
+
+def test_digest_covers_each_patients_cable_file(tmp_path):
+    """A worker's plan cache and a sweep's store are keyed by the digest: a patient's own cable
+    set (the plan of an optimal motion depends on it) must change it."""
+    for name in ("assist_as_needed.toml", "patient_small.cables.toml", "patient_large.cables.toml"):
+        (tmp_path / name).write_bytes((ROOT / "cdrr_pin/scenario" / name).read_bytes())
+    base = load_scenario(tmp_path / "assist_as_needed.toml")
+    assert {Path(f).name for f in base.input_files()} >= {
+        "patient_small.cables.toml",
+        "patient_large.cables.toml",
+    }
+    data = small_data(base=str(tmp_path / "assist_as_needed.toml"))
+    before = definition_digest(data, tmp_path / "assist_as_needed.toml", base)
+    cables = tmp_path / "patient_large.cables.toml"
+    cables.write_text(cables.read_text().replace("f_max", "f_max ", 1))  # same values, new bytes
+    after = definition_digest(data, tmp_path / "assist_as_needed.toml", base)
+    assert after != before
+    assert definition_digest(data, tmp_path / "assist_as_needed.toml", base) == after

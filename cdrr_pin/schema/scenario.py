@@ -207,6 +207,13 @@ class Scenario(Spec):
             return next(iter(self.patients.values()))
         return self.patients[case.patient]
 
+    def input_files(self) -> tuple[str, ...]:
+        """Every file this scenario reads besides itself, once each in the order met: the URDF,
+        the cable set, each patient's own cable set."""
+        patients = [self.patient] if self.patient is not None else list(self.patients.values())
+        files = [self.robot.urdf, self.robot.cables, *(p.cables for p in patients)]
+        return tuple(dict.fromkeys(f for f in files if f is not None))
+
     def plan_key(self, case: CaseSpec | None = None) -> tuple[Any, ...]:
         """What the planned reference depends on: scenarios with equal keys share one plan.
 

@@ -141,12 +141,14 @@ def definition_digest(data: Mapping[str, Any], base_file: Path, base: Scenario) 
     """SHA-256 (hex) of the sweep's definition and the files its results depend on.
 
     Covers the sweep table except ``name``, ``description`` and ``samples`` (so a sweep can be
-    extended by raising ``samples``), the base scenario file and its URDF and cable files.
+    extended by raising ``samples``), the base scenario file and every file it reads (its URDF,
+    its cable set and each patient's, :meth:`~cdrr_pin.scenario.config.Scenario.input_files`).
     """
     h = hashlib.sha256()
     kept = {k: v for k, v in data.items() if k not in _UNHASHED}
     h.update(json.dumps(kept, sort_keys=True, default=str).encode())
-    files = (base.robot.urdf, base.robot.cables)
+    robot = (base.robot.urdf, base.robot.cables)  # hashed as before, also when absent
+    files = (*robot, *(f for f in base.input_files() if f not in robot))
     for content in (base_file.read_bytes(), *map(_file_bytes, files)):
         h.update(hashlib.sha256(content).digest())
     return h.hexdigest()
