@@ -1,5 +1,5 @@
 """Python child processes that import this very ``cdrr_pin`` (the executor's workers, the
-background compile).
+background compile), and how many CPUs there are for them (:func:`usable_cpus`).
 
 ``python -m cdrr_pin._worker`` puts the current directory first on the child's ``sys.path``:
 started in a clone of the repository with an installed copy (the README's first command),
@@ -11,6 +11,7 @@ by :func:`python_command` takes this process's ``sys.path`` with this package's 
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -29,3 +30,13 @@ def python_command(code: str, *args: str) -> list[str]:
     :func:`child_sys_path` (``sys`` is imported)."""
     program = f"import sys\nsys.path[:] = {child_sys_path()!r}\n{code}"
     return [sys.executable, "-c", program, *args]
+
+
+def usable_cpus() -> int:
+    """The CPUs this process may run on: its CPU affinity where the system has one, else
+    ``os.cpu_count()``; at least 1. A container or ``taskset`` limited to one CPU of a larger
+    machine counts one, so no pool of workers or second compile process only competes."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # no affinity on this system (macOS, Windows)
+        return os.cpu_count() or 1

@@ -43,7 +43,7 @@ from concurrent.futures import wait as futures_wait
 from types import TracebackType
 from typing import IO, Any
 
-from cdrr_pin._child import python_command
+from cdrr_pin._child import python_command, usable_cpus
 from cdrr_pin._frames import recv_frame, send_frame
 from cdrr_pin._moved import moved_getattr
 from cdrr_pin._scheduler import check_scheduler_address, close_quietly, probe_scheduler
@@ -176,7 +176,7 @@ class LocalExecutor(Executor):
     """
 
     def __init__(self, workers: int | None = None) -> None:
-        n = (os.cpu_count() or 1) if workers is None else workers
+        n = usable_cpus() if workers is None else workers
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise InvalidArgument(f"workers must be an integer >= 1, got {workers!r}")
         self.slots = n

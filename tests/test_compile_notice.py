@@ -182,7 +182,7 @@ def test_nothing_compiles_in_the_background_when_it_is_cached(monkeypatch) -> No
     from cdrr_pin.allocation import row_kernels
 
     monkeypatch.setattr(row_kernels.subprocess, "Popen", None)  # a start would fail loudly
-    monkeypatch.setattr(row_kernels.os, "cpu_count", lambda: 4)  # a 1-core machine never starts one
+    monkeypatch.setattr(row_kernels, "usable_cpus", lambda: 4)  # a 1-core machine never starts one
     row_kernels.row_kernel("exact_into")  # compiled here (or loaded from the cache)
     assert row_kernels.compile_in_background(("exact_into", "inputs_ok")) == ()
 
@@ -193,7 +193,7 @@ def test_an_earlier_start_is_still_pending_for_the_warm_up(monkeypatch) -> None:
     from cdrr_pin.allocation import row_kernels
 
     monkeypatch.setattr(row_kernels.subprocess, "Popen", None)  # a second start would fail
-    monkeypatch.setattr(row_kernels.os, "cpu_count", lambda: 4)
+    monkeypatch.setattr(row_kernels, "usable_cpus", lambda: 4)
     monkeypatch.setitem(row_kernels._pending, "exact_into", object())
     assert row_kernels.compile_in_background(("inputs_ok", "exact_into")) == ("exact_into",)
 
@@ -345,7 +345,7 @@ def test_threads_preparing_at_once_start_one_process(monkeypatch) -> None:
 
     monkeypatch.setattr(row_kernels, "_pending", {})
     monkeypatch.setattr(row_kernels.subprocess, "Popen", Popen)
-    monkeypatch.setattr(row_kernels.os, "cpu_count", lambda: 4)
+    monkeypatch.setattr(row_kernels, "usable_cpus", lambda: 4)
     monkeypatch.setattr(row_kernels._jit, "is_cached", lambda fn, *a: False)
     monkeypatch.setattr(row_kernels._jit, "cache_dir", lambda fn: "somewhere")
     monkeypatch.setattr(row_kernels._jit, "notice_compiling", lambda: None)

@@ -281,3 +281,22 @@ def test_a_worker_imports_this_cdrr_pin_not_one_in_the_current_folder(monkeypatc
     with LocalExecutor(1) as ex:
         found = ex.result(ex.submit(eval, "__import__('cdrr_pin').__file__"))
     assert found == cdrr_pin.__file__
+
+
+def test_workers_and_the_background_compile_count_the_cpus_this_process_may_use(monkeypatch):
+    """A container or ``taskset`` limited to one CPU of a larger machine: one worker, and no
+    second compile process (each would only compete), whatever ``os.cpu_count()`` says."""
+    import cdrr_pin._child as child
+    from cdrr_pin.allocation import row_kernels
+
+    monkeypatch.setattr(child.os, "cpu_count", lambda: 8)
+    monkeypatch.setattr(child.os, "sched_getaffinity", lambda pid: {3}, raising=False)
+    assert child.usable_cpus() == 1
+    assert LocalExecutor().slots == 1
+    monkeypatch.setattr(row_kernels.subprocess, "Popen", None)  # a start would fail loudly
+    monkeypatch.setattr(row_kernels._jit, "is_cached", lambda fn, *example: False)
+    assert row_kernels.compile_in_background(("exact_into",)) == ()
+    monkeypatch.setattr(child.os, "sched_getaffinity", lambda pid: {0, 1, 5}, raising=False)
+    assert child.usable_cpus() == 3 and LocalExecutor().slots == 3
+    monkeypatch.delattr(child.os, "sched_getaffinity", raising=False)  # macOS, Windows
+    assert child.usable_cpus() == 8

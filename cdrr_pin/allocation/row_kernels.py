@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from cdrr_pin import _jit
-from cdrr_pin._child import python_command
+from cdrr_pin._child import python_command, usable_cpus
 from cdrr_pin.allocation._kernels import exact as _exact_k
 from cdrr_pin.allocation._kernels import interval as _interval_k
 from cdrr_pin.allocation._kernels import least_wrench_error as _lwe
@@ -103,7 +103,7 @@ def compile_in_background(names: tuple[str, ...]) -> tuple[str, ...]:
     Returns the names among ``names`` that a process started by this call or an earlier one
     compiles and that :func:`row_kernel` has not bound yet: it waits for that process.
     """
-    if (os.cpu_count() or 1) < 2:
+    if usable_cpus() < 2:
         return ()
     with _starting:  # threads preparing cases at once (Dask's) start one process, not several
         todo = []

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from cdrr_pin._child import usable_cpus
 from cdrr_pin.drive import drive
 from cdrr_pin.model.robot import CableRobot
 from cdrr_pin.planning import JointTrajectory
@@ -281,7 +282,7 @@ def run_tasks(
             warnings.warn(note, RuntimeWarning, stacklevel=2)
     own = executor is None
     ex: Executor = (
-        LocalExecutor(max(1, min(workers or os.cpu_count() or 1, len(tasks))))
+        LocalExecutor(max(1, min(workers or usable_cpus(), len(tasks))))
         if executor is None
         else executor
     )

@@ -9,7 +9,6 @@ are finished and stored, then the sweep stops and a rerun of the same command do
 from __future__ import annotations
 
 import itertools
-import os
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -17,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from cdrr_pin._child import usable_cpus
 from cdrr_pin._interrupts import signals_held
 from cdrr_pin._lock import FolderLock
 from cdrr_pin._moved import moved_getattr
@@ -182,7 +182,7 @@ def _run_sweep(
         outcome.wall = time.perf_counter() - started
         return outcome
     _warm_up(sweep)
-    ex = LocalExecutor(min(todo, os.cpu_count() or 1)) if executor is None else executor
+    ex = LocalExecutor(min(todo, usable_cpus())) if executor is None else executor
     if bar is not None:  # the first line, also when the bar is off: what runs where
         bar.write(
             f"{bar.label}: {sweep.total - outcome.skipped} of {sweep.total} runs to do "
