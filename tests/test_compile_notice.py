@@ -217,6 +217,45 @@ def test_prepare_starts_the_compile_before_it_plans(monkeypatch) -> None:
     assert order == ["OsqpAllocator", "plan"]
 
 
+def test_the_checks_start_the_compile_before_any_robot_is_built(monkeypatch) -> None:
+    """Before the first case is prepared, each case's allocator (with a placeholder box) says
+    which kernels to start compiling: the robot's loading and the planning overlap it too."""
+    from cdrr_pin.paper.scenario import load_paper_scenario
+    from cdrr_pin.scenario import prepare as prep
+    from cdrr_pin.scenario import runner
+
+    order: list[str] = []
+    build = prep.build_robot
+
+    def built(*args, **kwargs):
+        order.append("robot")
+        return build(*args, **kwargs)
+
+    monkeypatch.setattr(prep, "build_robot", built)
+    monkeypatch.setattr(prep, "start_compiling", lambda alloc: order.append(alloc.name))
+    monkeypatch.setattr(runner, "warm", lambda p: False)
+    s = load_paper_scenario()
+    checks = [("a", s, "6.1.2_lyapunov", None), ("b", s, "6.1.2_lyapunov", "interval")]
+    runner.prepare_checked(checks, duration=0.01)
+    assert order[:3] == ["osqp", "interval", "robot"]
+
+
+def test_an_allocator_that_cannot_be_built_is_left_to_prepare(monkeypatch) -> None:
+    """start_compiling_for skips what it cannot build; prepare reports it, naming the case."""
+    from cdrr_pin.errors import ScenarioCheckFailed
+    from cdrr_pin.paper.scenario import load_paper_scenario
+    from cdrr_pin.scenario import prepare as prep
+    from cdrr_pin.scenario import runner
+
+    started: list[str] = []
+    monkeypatch.setattr(prep, "start_compiling", lambda alloc: started.append(alloc.name))
+    s = load_paper_scenario()
+    prep.start_compiling_for([(s, "6.1.2_lyapunov", "no-such"), (s, "no-such-case", None)])
+    assert started == []
+    with pytest.raises(ScenarioCheckFailed, match="case 'x'.*no-such"):
+        runner.prepare_checked([("x", s, "6.1.2_lyapunov", "no-such")], duration=0.01)
+
+
 _ORPHAN = """
 import os, sys
 from cdrr_pin.allocation import row_kernels

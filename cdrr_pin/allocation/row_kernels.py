@@ -9,11 +9,13 @@ compiles the rest; the first use of the kernel here then waits for that process 
 the machine code from the cache. The code is the same either way: numba links a kernel
 loaded from the cache exactly as one compiled in the process.
 
-The second process starts as soon as a case's allocator is built
-(:func:`cdrr_pin.sim.warmup.start_compiling`, called by
-:func:`cdrr_pin.scenario.prepare.prepare`), so that it overlaps the planning and the checks
-too. It ends with this process: killed at exit when no one waited for it, and it stops by
-itself when this process dies without an exit (a watch on its parent).
+The second process starts before the first case of a run is built
+(:func:`cdrr_pin.scenario.prepare.start_compiling_for`, called by the checks of
+:func:`cdrr_pin.scenario.runner.prepare_checked`), or as soon as the allocator is built for a
+case prepared on its own (:func:`cdrr_pin.sim.warmup.start_compiling`, called by
+:func:`cdrr_pin.scenario.prepare.prepare`), so that it overlaps loading the robot, the
+planning and the checks too. It ends with this process: killed at exit when no one waited for
+it, and it stops by itself when this process dies without an exit (a watch on its parent).
 """
 
 from __future__ import annotations

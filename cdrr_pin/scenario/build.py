@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 
+from numpy.typing import ArrayLike
+
 from cdrr_pin.allocation import Allocator, make_allocator
 from cdrr_pin.control import Controller, make_controller
 from cdrr_pin.model.robot import CableRobot, load_robot
@@ -94,6 +96,13 @@ def build_allocator(s: Scenario, robot: CableRobot, name: str | None = None) -> 
     """The tension allocator, with the cable set's bounds; a rate-limited one (``max_rate``
     among the options) gets the simulation's step ``simulation.dt`` as its ``dt``."""
     f_min, f_max = robot.tension_bounds
+    return allocator_with_bounds(s, f_min, f_max, name)
+
+
+def allocator_with_bounds(
+    s: Scenario, f_min: ArrayLike, f_max: ArrayLike, name: str | None = None
+) -> Allocator:
+    """:func:`build_allocator` with the bounds ``f_min``, ``f_max`` [N] given, not the robot's."""
     sim = s.simulation
     options = dict(sim.allocator_options)
     if options.get("max_rate") is not None:

@@ -17,7 +17,7 @@ first solve, across a reset).
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -27,6 +27,7 @@ from cdrr_pin._types import FloatArray
 from cdrr_pin.allocation import Allocation
 from cdrr_pin.scenario.actuation import loop_options
 from cdrr_pin.scenario.build import (
+    allocator_with_bounds,
     build_allocator,
     build_controller,
     build_disturbance,
@@ -180,6 +181,30 @@ def prepare(
         plan,
         simulation,
     )
+
+
+def start_compiling_for(cases: Iterable[tuple[Scenario, str, str | None]]) -> None:
+    """Start compiling the largest row kernels that these cases' allocators may call in a second
+    process, before any case is built (:func:`~cdrr_pin.sim.warmup.start_compiling`; nothing
+    when they are in the cache): called before the first :func:`prepare` of a run, so that with
+    an empty kernel cache the compile overlaps loading the robot and planning too.
+
+    Args:
+        cases: (scenario, case name, allocator name or None for the case's) per case.
+
+    The allocators are built here with a placeholder box (bounds 0 and 1 N): which row kernels
+    an allocator calls depends on its class and options only. A case or an allocator that
+    cannot be built is left out here; :func:`prepare` reports it.
+    """
+    from cdrr_pin.errors import CdrrError
+
+    for s, name, allocator in cases:
+        try:
+            resolved = s.resolved(s.case(name))
+            alloc = allocator_with_bounds(s, 0.0, 1.0, allocator or resolved.allocator)
+        except CdrrError:
+            continue
+        start_compiling(alloc)
 
 
 def _check_case(s: Scenario, case: CaseSpec) -> None:

@@ -32,7 +32,14 @@ from cdrr_pin.scenario.build import check_size as check_size
 from cdrr_pin.scenario.config import CaseSpec, Scenario
 from cdrr_pin.scenario.motion import build_trajectory as build_trajectory
 from cdrr_pin.scenario.motion import initial_configuration as initial_configuration
-from cdrr_pin.scenario.prepare import Plans, PreparedCase, first_allocation, prepare, warm
+from cdrr_pin.scenario.prepare import (
+    Plans,
+    PreparedCase,
+    first_allocation,
+    prepare,
+    start_compiling_for,
+    warm,
+)
 from cdrr_pin.scenario.therapy import build_joint_torques as build_joint_torques
 from cdrr_pin.scenario.therapy import build_reference as build_reference
 from cdrr_pin.scenario.therapy import session_metrics
@@ -156,6 +163,8 @@ def prepare_checked(
     notes: list[str] = []
     prepared: list[PreparedCase] = []
     plans = {} if plans is None else plans
+    checks = list(checks)
+    start_compiling_for((s, name, allocator) for _, s, name, allocator in checks)
     source = None
     for key_label, s, name, allocator in checks:
         source = source or s.source

@@ -91,7 +91,8 @@ def start_compiling(allocator: Allocator) -> None:
     """Start compiling the allocator's largest row kernels in a second process now, when they
     are not in the cache (:func:`~cdrr_pin.allocation.row_kernels.compile_in_background`), so
     that the compile overlaps whatever this process does before its :func:`warm_up` (planning,
-    checks): called as soon as a case's allocator is built. Nothing when they are cached."""
+    checks): called as soon as a case's allocator is built, and before any case is built by
+    :func:`cdrr_pin.scenario.prepare.start_compiling_for`. Nothing when they are cached."""
     compile_in_background(tuple(f[1:] for f in _row_kernels(allocator)))
 
 
