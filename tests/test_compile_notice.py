@@ -259,7 +259,7 @@ def test_an_allocator_that_cannot_be_built_is_left_to_prepare(monkeypatch) -> No
 _ORPHAN = """
 import os, sys
 from cdrr_pin.allocation import row_kernels
-row_kernels._start(("exact_into",))
+row_kernels._spawn(("exact_into",))
 print(row_kernels._pending["exact_into"].pid, flush=True)
 {end}
 """
@@ -316,7 +316,7 @@ def test_the_child_imports_this_cdrr_pin_after_a_chdir(monkeypatch, tmp_path) ->
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(row_kernels.sys, "path", ["", Path("not-a-str"), *row_kernels.sys.path])
     monkeypatch.setattr(row_kernels._jit, "notice_compiling", lambda: None)
-    row_kernels._start(("inputs_ok",))  # its callees are few: loaded or compiled in seconds
+    row_kernels._spawn(("inputs_ok",))  # its callees are few: loaded or compiled in seconds
     process = row_kernels._pending.pop("inputs_ok")
     assert process.wait(120) == 0
     assert not marker.exists()
@@ -341,7 +341,7 @@ def test_the_child_caches_where_this_process_looks(monkeypatch, tmp_path) -> Non
     assert not here.is_relative_to(tmp_path)
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(row_kernels._jit, "notice_compiling", lambda: None)
-    row_kernels._start(("inputs_ok",))
+    row_kernels._spawn(("inputs_ok",))
     process = row_kernels._pending.pop("inputs_ok")
     assert process.wait(120) == 0
     assert not list(tmp_path.rglob("*.nbi"))  # nothing cached where this process never looks

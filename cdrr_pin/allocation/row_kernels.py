@@ -142,13 +142,6 @@ same cache folder, also after a ``chdir`` that moved what a relative entry such 
 finds), and a watch on its parent."""
 
 
-def _start(todo: tuple[str, ...]) -> None:
-    """The process compiling ``todo`` (nothing when none can be started), and meanwhile, here,
-    the kernels it would compile last (:func:`_parts`)."""
-    if _spawn(todo):
-        _compile_parts(todo)
-
-
 def _spawn(todo: tuple[str, ...]) -> bool:
     """Start the process compiling ``todo`` and register it in ``_pending`` (False: none could
     be started)."""

@@ -5,10 +5,11 @@ is, so every run of a sweep has the same reference. A task carries no plan (a pa
 is 17 MB pickled): the process that runs it plans the motion the first time it needs it and
 keeps it, by the sweep's digest and the run's
 :meth:`~cdrr_pin.scenario.config.Scenario.plan_key`, for the next runs it is given. The
-digest covers the sweep's files (the base scenario, its URDF and cable files), so a worker
-that outlives one sweep does not give its plan to another sweep whose files changed; the plan
-key covers what the planner reads (the arm, the start, the trajectory, duration and step, the
-patient), so two base scenarios or two patients never share one.
+digest covers the sweep's files (the base scenario and every file it reads: the URDF, the
+cable set, each patient's cable set), so a worker that outlives one sweep does not give its
+plan to another sweep whose files changed; the plan key covers what the planner reads (the
+arm, the start, the trajectory, duration and step, the patient), so two base scenarios or two
+patients never share one.
 
 Planning is deterministic, so a worker's plan is the parent's bit for bit. Only the last
 :data:`SIZE` plans are kept (a paper-sized one holds about 17 MB).
