@@ -252,7 +252,7 @@ def test_an_allocator_that_cannot_be_built_is_left_to_prepare(monkeypatch) -> No
     s = load_paper_scenario()
     prep.start_compiling_for([(s, "6.1.2_lyapunov", "no-such"), (s, "no-such-case", None)])
     assert started == []
-    with pytest.raises(ScenarioCheckFailed, match="case 'x'.*no-such"):
+    with pytest.raises(ScenarioCheckFailed, match=r"case 'x'.*no-such"):
         runner.prepare_checked([("x", s, "6.1.2_lyapunov", "no-such")], duration=0.01)
 
 

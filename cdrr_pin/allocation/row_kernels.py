@@ -126,7 +126,7 @@ _starting = threading.Lock()  # guards the check-and-start of compile_in_backgro
 
 
 _CHILD = """import os, threading, time
-parent = os.getppid()
+parent = {parent}  # given, not read here: the parent may be gone before this line runs
 def watch():  # the parent gone (killed, even by SIGKILL): stop compiling for nobody
     while os.getppid() == parent:
         time.sleep(0.5)
@@ -149,7 +149,7 @@ def _spawn(todo: tuple[str, ...]) -> bool:
         return False
     try:
         process = subprocess.Popen(
-            python_command(_CHILD.format(names=todo)),
+            python_command(_CHILD.format(names=todo, parent=os.getpid())),
             env=_jit.cache_environment(_example(todo[0])[0]),  # this process's cache folder
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
