@@ -98,7 +98,8 @@ class RunProgress:
         self.fractions[key] = frac
         step = (frac - old) * self.sizes[key]
         self.processed += step
-        self._bar.update(step)
+        # the steps' float sum may pass the total by an ulp (tqdm would warn "clamping frac")
+        self._bar.update(min(step, max(self.total - self._bar.n, 0.0)))
         if self.lines:
             share = int(self.lines * self.processed / self.total) if self.total else self.lines
             if share > self._line:

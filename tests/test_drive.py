@@ -229,3 +229,22 @@ def test_display_in_another_unit_prints_a_line_per_tenth_off_a_terminal():
     bar.finish("a")
     bar.close()
     assert quiet.getvalue() == ""
+
+
+def test_the_bar_never_passes_its_total_by_a_float_sum(recwarn):
+    """0.1 + 0.2 > 0.3 in floats: the bar's steps summed past its total and tqdm warned
+    ("clamping frac to range [0, 1]") at the end of a run on a Dask cluster."""
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    sizes = {"a": 0.1, "b": 0.2}
+    assert sum(sizes.values()) != round(sum(sizes.values()), 6)  # the float excess is there
+    bar = RunProgress("run", sizes, stream=Terminal())
+    for key in ("a", "b"):
+        bar.update(key, 0.5)
+        bar.finish(key)
+    bar.close()
+    assert bar.processed == pytest.approx(0.3)
+    assert not [w for w in recwarn if "clamping" in str(w.message)]
