@@ -34,8 +34,10 @@ def python_command(code: str, *args: str) -> list[str]:
 
 def usable_cpus() -> int:
     """The CPUs this process may run on: its CPU affinity where the system has one, else
-    ``os.cpu_count()``; at least 1. A container or ``taskset`` limited to one CPU of a larger
-    machine counts one, so no pool of workers or second compile process only competes."""
+    ``os.cpu_count()``; at least 1. ``taskset`` or a container's cpuset (``docker
+    --cpuset-cpus``) limited to one CPU of a larger machine counts one, so no pool of workers
+    or second compile process only competes. A CPU quota (``docker --cpus``, a Kubernetes CPU
+    limit) leaves the affinity as it is and is not seen: pass ``workers`` there."""
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except (AttributeError, OSError):  # no affinity on this system (macOS, Windows)

@@ -169,7 +169,8 @@ class _Worker:
 
 
 class LocalExecutor(Executor):
-    """``workers`` local worker processes (default: all cores), started when first needed.
+    """``workers`` local worker processes (default: one per CPU this process may run on,
+    :func:`cdrr_pin._child.usable_cpus`), started when first needed.
 
     Raises:
         InvalidArgument: ``workers`` is not an integer >= 1.
