@@ -256,6 +256,57 @@ def test_an_allocator_that_cannot_be_built_is_left_to_prepare(monkeypatch) -> No
         runner.prepare_checked([("x", s, "6.1.2_lyapunov", "no-such")], duration=0.01)
 
 
+_BOX_OPTIONS = (
+    {},
+    {"max_rate": 100.0},
+    {"max_rate": 0.0},
+    {"reference": "previous"},
+    {"reference": "mid"},
+    {"reference": [10.0] * 4},
+    {"weights": [1.0, 2.0, 3.0, 4.0]},
+    {"reference": "previous", "max_rate": 5.0},
+    {"strict": True},
+)
+
+
+@pytest.mark.parametrize("options", _BOX_OPTIONS, ids=lambda o: ",".join(o) or "none")
+def test_the_placeholder_box_asks_for_the_kernels_of_the_real_allocator(
+    paper_robot, options
+) -> None:
+    """start_compiling_for builds each allocator with bounds 0 and 1 N: its row kernels must be
+    those of the allocator built with the robot's bounds (a rate limit or a "previous"
+    reference changes the active set's kernel), else the early compile is of a kernel the run
+    never calls, or misses the one it calls."""
+    from cdrr_pin._toml import read_toml
+    from cdrr_pin.allocation import ALLOCATOR_NAMES
+    from cdrr_pin.errors import CdrrError, ScenarioError
+    from cdrr_pin.paper.scenario import paper_scenario_path
+    from cdrr_pin.scenario.build import allocator_with_bounds, build_allocator
+    from cdrr_pin.scenario.config import parse_scenario
+    from cdrr_pin.sim.warmup import _row_kernels
+
+    path = paper_scenario_path()
+    data = read_toml(path, "scenario file", lambda f, msg: ScenarioError(f, "(file)", msg))
+    data.setdefault("simulation", {})["allocator_options"] = options
+    s = parse_scenario(data, str(path), path.parent)
+    f_min, f_max = paper_robot.tension_bounds
+    assert paper_robot.ncables == 4 and f_min.min() > 0.0 and f_max.max() > 1.0  # not 0..1
+
+    def kernels(build, *args):
+        try:
+            return _row_kernels(build(*args))
+        except CdrrError as exc:  # refused by both, or the placeholder's start is lost only
+            return type(exc).__name__
+
+    compared = 0
+    for name in (n for n in ALLOCATOR_NAMES if not n.startswith("qpsolvers")):
+        real = kernels(build_allocator, s, paper_robot, name)
+        placeholder = kernels(allocator_with_bounds, s, 0.0, 1.0, name)
+        assert placeholder == real, name
+        compared += isinstance(real, tuple) and bool(real)
+    assert compared >= 3  # osqp, active-set, interval have row kernels
+
+
 _ORPHAN = """
 import os, sys
 from cdrr_pin.allocation import row_kernels
