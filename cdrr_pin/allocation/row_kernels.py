@@ -126,7 +126,9 @@ _starting = threading.Lock()  # guards the check-and-start of compile_in_backgro
 
 
 _CHILD = """import os, threading, time
-parent = {parent}  # given, not read here: the parent may be gone before this line runs
+# given, not read here: the parent may be gone before this line runs (on Windows a venv's
+# python.exe is a launcher that starts this interpreter as its own child: watch the launcher)
+parent = {parent} if os.name == "posix" else os.getppid()
 def watch():  # the parent gone (killed, even by SIGKILL): stop compiling for nobody
     while os.getppid() == parent:
         time.sleep(0.5)
