@@ -3,7 +3,7 @@
 ``cdrr-pin run``, ``reproduce`` and ``sweep`` submit a picklable module-level function and its
 argument and wait for the first handles to finish; they never know which backend runs them::
 
-    with LocalExecutor(workers=2) as ex:              # all cores by default
+    with LocalExecutor(workers=2) as ex:              # default: one per usable CPU
         ...
     with DaskExecutor("tcp://10.0.0.5:8786") as ex:   # an existing cluster
         ...

@@ -300,7 +300,7 @@ def reproduce(
         sensitivity: Also run the sensitivity table (11 more runs, interval allocator).
         baselines: Also run computed torque and PD + gravity with both perturbations.
         figures: Write the PNG figures.
-        workers: Processes (default: all cores).
+        workers: Processes (default: one per CPU this process may use).
         scenario: Default: the shipped paper scenario.
         log: Where the report lines go.
         show_progress: Show the progress bar (on a terminal).

@@ -90,7 +90,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def add_executor_arguments(p: argparse.ArgumentParser) -> None:
     """``--workers`` and ``--scheduler``, for a command that runs cases on an executor."""
-    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument(
+        "--workers", type=int, default=None, help="processes (default: one per usable CPU)"
+    )
     p.add_argument(
         "--scheduler",
         default=None,

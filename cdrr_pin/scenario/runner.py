@@ -257,7 +257,7 @@ def run_tasks(
     executor: Executor | None = None,
     log: Callable[[str], None] | None = None,
 ) -> dict[str, CaseResult]:
-    """Run simulations on ``executor`` (default: ``workers`` local processes, all cores).
+    """Run simulations on ``executor`` (default: ``workers`` local processes, one per usable CPU).
 
     Every task is checked first (:func:`check_cases`: nothing starts if any fails). The
     cases that start with an infeasible allocation (the paper's do: the reference moves at

@@ -80,7 +80,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg,
     p.add_argument(
         "--out", default="sweep_results", help="output directory (default: sweep_results/)"
     )
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    p.add_argument(
+        "--workers", type=int, default=None, help="local processes (default: one per usable CPU)"
+    )
     p.add_argument(
         "--scheduler",
         default=None,

@@ -116,7 +116,8 @@ def run_sweep(
     Args:
         sweep: The sweep definition.
         out: Output directory (created; refused if it holds another definition's results).
-        executor: Where to run (default: a :class:`LocalExecutor` on all cores, closed after).
+        executor: Where to run (default: a :class:`LocalExecutor`, one process per usable
+            CPU, closed after).
         limit: Run at most this many of the missing runs, then stop (a partial sweep; a
             rerun continues). None: all of them.
         progress: A display (its items are the runs, by key), True for the default one on
