@@ -168,6 +168,13 @@ class _Worker:
             self.recv.close()
 
 
+def pool_size(tasks: int, workers: int | None = None) -> int:
+    """How many local worker processes to start for ``tasks`` tasks: ``workers`` (default: one
+    per CPU this process may use, :func:`~cdrr_pin._child.usable_cpus`), never more than the
+    tasks, at least 1."""
+    return max(1, min(workers or usable_cpus(), tasks))
+
+
 class LocalExecutor(Executor):
     """``workers`` local worker processes (default: one per CPU this process may run on,
     :func:`cdrr_pin._child.usable_cpus`), started when first needed.

@@ -300,3 +300,16 @@ def test_workers_and_the_background_compile_count_the_cpus_this_process_may_use(
     assert child.usable_cpus() == 3 and LocalExecutor().slots == 3
     monkeypatch.delattr(child.os, "sched_getaffinity", raising=False)  # macOS, Windows
     assert child.usable_cpus() == 8
+
+
+def test_a_local_pool_has_no_more_workers_than_tasks(monkeypatch):
+    """run_tasks, run_sweep and reproduce's first line size a local pool by one rule: the
+    workers asked for (default: one per usable CPU), at most one per task, at least one."""
+    import cdrr_pin.executor as executor
+
+    monkeypatch.setattr(executor, "usable_cpus", lambda: 16)
+    assert executor.pool_size(6) == 6
+    assert executor.pool_size(40) == 16
+    assert executor.pool_size(6, workers=3) == 3
+    assert executor.pool_size(2, workers=8) == 2
+    assert executor.pool_size(0) == 1

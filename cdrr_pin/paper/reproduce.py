@@ -16,7 +16,6 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from cdrr_pin._child import usable_cpus
 from cdrr_pin._io import (
     atomic_write_text,
     check_output_dir,
@@ -342,6 +341,8 @@ def reproduce(
                 save=False,
             )
         )
+    from cdrr_pin.executor import pool_size
+
     alloc_name = allocator or s.simulation.allocator
     log(
         f"cdrr-pin reproduce: {len(distinct)} runs"
@@ -349,7 +350,7 @@ def reproduce(
         + ", "
         f"dt = {s.simulation.dt:g} s, {s.simulation.integrator}, allocator {alloc_name}, "
         f"{duration if duration else s.duration:g} s each, "
-        + (executor.describe() if executor else f"{workers or usable_cpus()} workers")
+        + (executor.describe() if executor else f"{pool_size(len(tasks), workers)} workers")
     )
     progress = RunProgress("simulating", case_durations(tasks, duration)) if show_progress else None
     # one writer per folder (released on the way out, whatever ends the run), one run per

@@ -18,7 +18,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from cdrr_pin._child import usable_cpus
 from cdrr_pin.drive import drive
 from cdrr_pin.model.robot import CableRobot
 from cdrr_pin.planning import JointTrajectory
@@ -269,7 +268,7 @@ def run_tasks(
     re-raised (:func:`cdrr_pin.drive.drive`'s ``"abandon"`` policy); on a given ``executor``
     it cancels the cases not done yet instead and leaves the executor to the caller.
     """
-    from cdrr_pin.executor import LocalExecutor
+    from cdrr_pin.executor import LocalExecutor, pool_size
 
     _check_keys_unique(tasks)
     label: dict[tuple[int, str, str | None], str] = {}  # a check's label: its first task's key
@@ -290,11 +289,7 @@ def run_tasks(
         else:
             warnings.warn(note, RuntimeWarning, stacklevel=2)
     own = executor is None
-    ex: Executor = (
-        LocalExecutor(max(1, min(workers or usable_cpus(), len(tasks))))
-        if executor is None
-        else executor
-    )
+    ex: Executor = LocalExecutor(pool_size(len(tasks), workers)) if executor is None else executor
     results: dict[str, CaseResult] = {}
 
     def store(t: Task, done: _Done) -> None:

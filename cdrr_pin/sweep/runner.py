@@ -16,12 +16,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from cdrr_pin._child import usable_cpus
 from cdrr_pin._interrupts import signals_held
 from cdrr_pin._lock import FolderLock
 from cdrr_pin._moved import moved_getattr
 from cdrr_pin.drive import drive
-from cdrr_pin.executor import Executor, LocalExecutor
+from cdrr_pin.executor import Executor, LocalExecutor, pool_size
 from cdrr_pin.progress import RunProgress
 from cdrr_pin.sweep.config import Sweep
 from cdrr_pin.sweep.samples import sample_parameters
@@ -183,7 +182,7 @@ def _run_sweep(
         outcome.wall = time.perf_counter() - started
         return outcome
     _warm_up(sweep)
-    ex = LocalExecutor(min(todo, usable_cpus())) if executor is None else executor
+    ex = LocalExecutor(pool_size(todo)) if executor is None else executor
     if bar is not None:  # the first line, also when the bar is off: what runs where
         bar.write(
             f"{bar.label}: {sweep.total - outcome.skipped} of {sweep.total} runs to do "
