@@ -171,8 +171,20 @@ class _Worker:
 def pool_size(tasks: int, workers: int | None = None) -> int:
     """How many local worker processes to start for ``tasks`` tasks: ``workers`` (default: one
     per CPU this process may use, :func:`~cdrr_pin._child.usable_cpus`), never more than the
-    tasks, at least 1."""
-    return max(1, min(workers or usable_cpus(), tasks))
+    tasks, at least 1.
+
+    Raises:
+        InvalidArgument: ``workers`` is not None nor an integer >= 1 (0 is not "the default").
+    """
+    return max(1, min(_workers(workers), tasks))
+
+
+def _workers(workers: int | None) -> int:
+    """``workers``, or one per usable CPU for None; refused unless an integer >= 1."""
+    n = usable_cpus() if workers is None else workers
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise InvalidArgument(f"workers must be an integer >= 1, got {workers!r}")
+    return n
 
 
 class LocalExecutor(Executor):
@@ -184,10 +196,7 @@ class LocalExecutor(Executor):
     """
 
     def __init__(self, workers: int | None = None) -> None:
-        n = usable_cpus() if workers is None else workers
-        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise InvalidArgument(f"workers must be an integer >= 1, got {workers!r}")
-        self.slots = n
+        self.slots = _workers(workers)
         self._tasks: queue.SimpleQueue[tuple[Future[Any], Any, Any, str] | None] = (
             queue.SimpleQueue()
         )

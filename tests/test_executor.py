@@ -14,7 +14,7 @@ import pytest
 from hostile_inputs import SWEEPS, alive, short_data
 
 from cdrr_pin.cli import main
-from cdrr_pin.errors import ScenarioError, WorkerDied
+from cdrr_pin.errors import InvalidArgument, ScenarioError, WorkerDied
 from cdrr_pin.executor import DaskExecutor, LocalExecutor
 from cdrr_pin.progress import RunProgress
 from cdrr_pin.reporting import report
@@ -313,3 +313,6 @@ def test_a_local_pool_has_no_more_workers_than_tasks(monkeypatch):
     assert executor.pool_size(6, workers=3) == 3
     assert executor.pool_size(2, workers=8) == 2
     assert executor.pool_size(0) == 1
+    for bad in (0, -3, 2.5, True, "2"):  # 0 once meant "all CPUs" here, as `workers or ...`
+        with pytest.raises(InvalidArgument, match="workers must be an integer >= 1"):
+            executor.pool_size(6, workers=bad)  # type: ignore[arg-type]
