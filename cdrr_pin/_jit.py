@@ -33,7 +33,9 @@ The cache:
 - ``error_model="numpy"``: a division by zero gives inf/NaN as in numpy instead of raising;
   every kernel guards its divisions (rank and length checks) before they can happen.
 - no ``fastmath``: the same IEEE arithmetic as the Python code it replaces.
-- Set ``NUMBA_DISABLE_JIT=1`` to run the kernels as plain Python (debugging, coverage).
+- Set ``NUMBA_DISABLE_JIT=1`` to run the kernels as plain Python (debugging, coverage). Under
+  ``NUMBA_OPT=0`` a kernel calling another one has dynamic globals: numba compiles it in every
+  process and warns that it cannot cache it.
 """
 
 from __future__ import annotations
@@ -113,6 +115,9 @@ class _HashedLocator(_CacheLocator):
     _pruned: ClassVar[set[str]] = set()  # roots whose older caches this process has pruned
 
     def __init__(self, py_func: Any, root: Path) -> None:
+        # numba's warning "Cannot cache compiled function ..." (a kernel with dynamic globals,
+        # e.g. under NUMBA_OPT=0) names the source file and line: both must be here
+        self._py_file = py_func.__code__.co_filename
         self._lineno = py_func.__code__.co_firstlineno
         self._root = root
         self._path = root / f"numba-{kernel_source_hash()}"

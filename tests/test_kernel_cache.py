@@ -189,3 +189,33 @@ def test_a_save_waits_for_the_folder_lock(monkeypatch, tmp_path: Path) -> None:
     assert saved.is_set()
     _jit._remove_cache_dir(Path(cache.cache_path))  # the lock file is the cache's own
     assert not Path(cache.cache_path).exists()
+
+
+@pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="no dispatcher")
+def test_a_kernel_numba_cannot_cache_warns_and_runs(tmp_path: Path) -> None:
+    """Under NUMBA_OPT=0 (numba's own setting, for debugging) a kernel calling another one has
+    dynamic globals, and numba refuses to cache it with a warning naming its source file and
+    line: the cache gives both, instead of failing with an AttributeError inside numba."""
+    import subprocess
+    import sys
+
+    program = (
+        "import numpy as np\n"
+        "from cdrr_pin.allocation._kernels import interval\n"
+        "xi = np.array([3.0, -4.0])\n"
+        "interval._sign_and_normalise(xi)\n"  # calls norm (another kernel)
+        "print(repr(xi.tolist()))\n"
+    )
+    env = {**os.environ, "NUMBA_OPT": "0", "NUMBA_CACHE_DIR": str(tmp_path)}
+    done = subprocess.run(
+        [sys.executable, "-W", "always", "-c", program],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    # signed so that its sum is >= 0, of unit norm
+    assert ast.literal_eval(done.stdout.strip()) == pytest.approx([-0.6, 0.8], abs=1e-15)
+    assert 'Cannot cache compiled function "_sign_and_normalise"' in done.stderr
+    assert "interval.py" in done.stderr  # the warning names the kernel's source file
