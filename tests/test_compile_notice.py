@@ -376,6 +376,36 @@ def test_the_child_imports_this_cdrr_pin_after_a_chdir(monkeypatch, tmp_path) ->
     assert _child.child_sys_path()[0] == _child.PACKAGE_PARENT == str(_jit.PACKAGE_DIR.parent)
 
 
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads /proc")
+def test_a_compile_no_one_waits_for_leaves_no_zombie(monkeypatch) -> None:
+    """The process ended and this one never used its kernel (its prepare failed in a notebook):
+    it is reaped anyway, not left as a zombie until this process exits."""
+    import time
+
+    from cdrr_pin.allocation import row_kernels
+
+    monkeypatch.setattr(row_kernels._jit, "notice_compiling", lambda: None)
+    assert row_kernels._spawn(("inputs_ok",))
+    process = row_kernels._pending.pop("inputs_ok")  # no one will wait for it here
+    stat = f"/proc/{process.pid}/stat"
+    deadline = time.monotonic() + 120.0
+    while time.monotonic() < deadline:
+        try:
+            with open(stat) as f:
+                state = f.read().rsplit(")", 1)[1].split()[0]
+        except FileNotFoundError:
+            break  # ended and reaped
+        if state == "Z":  # ended: a reaper has a moment to collect it
+            time.sleep(2.0)
+            assert not os.path.exists(stat), f"pid {process.pid} left as a zombie"
+            break
+        time.sleep(0.1)
+    else:
+        process.kill()
+        raise AssertionError(f"the compile of inputs_ok (pid {process.pid}) ran over 120 s")
+    assert process.returncode == 0
+
+
 def test_the_child_caches_where_this_process_looks(monkeypatch, tmp_path) -> None:
     """NUMBA_CACHE_DIR set after the kernels were imported (a notebook's os.environ): this
     process still looks in the folder chosen at import, so the child must cache there too, not
@@ -432,6 +462,9 @@ def test_threads_preparing_at_once_start_one_process(monkeypatch) -> None:
         def __init__(self, *args, **kwargs) -> None:
             time.sleep(0.3)  # the window in which the other thread checked
             started.append(self)
+
+        def wait(self) -> int:  # the reaper's
+            return 0
 
     monkeypatch.setattr(row_kernels, "_pending", {})
     monkeypatch.setattr(row_kernels.subprocess, "Popen", Popen)

@@ -15,7 +15,8 @@ The second process starts before the first case of a run is built
 case prepared on its own (:func:`cdrr_pin.sim.warmup.start_compiling`, called by
 :func:`cdrr_pin.scenario.prepare.prepare`), so that it overlaps loading the robot, the
 planning and the checks too. It ends with this process: killed at exit when no one waited for
-it, and it stops by itself when this process dies without an exit (a watch on its parent).
+it, and it stops by itself when this process dies without an exit (a watch on its parent). A
+thread reaps it when it ends, so that it leaves no zombie when its kernel is never used here.
 """
 
 from __future__ import annotations
@@ -159,6 +160,9 @@ def _spawn(todo: tuple[str, ...]) -> bool:
         )
     except OSError:  # no process to be had: everything compiles here
         return False
+    # reaped as soon as it ends, also when no one waits for it (a prepare() that failed in a
+    # notebook): no zombie until this process exits; waiting twice is safe (Popen's lock)
+    threading.Thread(target=process.wait, name="cdrr-pin compile reaper", daemon=True).start()
     _jit.notice_compiling()
     for name in todo:
         _pending[name] = process
