@@ -1,5 +1,6 @@
-"""The worker process of :class:`cdrr_pin.executor.LocalExecutor` (its :func:`main`, started
-with :func:`cdrr_pin._child.python_command`: this ``cdrr_pin``, not one in the current folder).
+"""The worker process of :class:`cdrr_pin.executor.LocalExecutor`: its program (:func:`main`,
+started with :func:`cdrr_pin._child.python_command`: this ``cdrr_pin``, not one in the current
+folder) and the parent's handle to it (:class:`Worker`: the process and its two pipes).
 
 Protocol: frames of an 8-byte little-endian length and a pickle, on two pipes the parent passes
 by file descriptor (the worker's stdout and stderr stay the parent's, for warnings). The first
@@ -17,13 +18,17 @@ watches its parent id, so it never outlives the parent, even a parent killed by 
 
 from __future__ import annotations
 
+import contextlib
 import os
 import pickle
 import signal
+import subprocess
 import sys
 import threading
 import time
+from typing import IO
 
+from cdrr_pin._child import python_command
 from cdrr_pin._frames import recv_frame, send_frame
 from cdrr_pin.reporting import set_process_reporter
 
@@ -111,3 +116,68 @@ def main(argv: list[str]) -> int:
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))
+
+
+# --- the parent's side ------------------------------------------------------------------
+
+
+def main_path() -> str | None:
+    """The parent's main script, when it is a script (not ``python -m`` nor interactive)."""
+    main = sys.modules.get("__main__")
+    spec = getattr(main, "__spec__", None)
+    if spec is not None and spec.name and (spec.name == "__main__" or "." in spec.name):
+        return None  # python -m pkg: nothing to load, as multiprocessing does
+    path = getattr(main, "__file__", None)
+    return str(path) if path and os.path.isfile(path) else None
+
+
+class Worker:
+    """The parent's side: one worker process and the pipes to it (owned by one serving thread
+    of :class:`cdrr_pin.executor.LocalExecutor`)."""
+
+    def __init__(self) -> None:
+        to_child_r, to_child_w = os.pipe()
+        from_child_r, from_child_w = os.pipe()
+        try:
+            self.proc = subprocess.Popen(
+                python_command(  # this cdrr_pin, not one in the current directory
+                    "from cdrr_pin._worker import main\nsys.exit(main(sys.argv[1:]))",
+                    str(to_child_r),
+                    str(from_child_w),
+                    str(os.getpid()),
+                ),
+                stdin=subprocess.DEVNULL,
+                pass_fds=(to_child_r, from_child_w),
+                start_new_session=True,  # terminal signals go to the parent only
+                close_fds=True,
+            )
+        finally:
+            os.close(to_child_r)
+            os.close(from_child_w)
+        self.ready = False
+        self.send: IO[bytes] = os.fdopen(to_child_w, "wb")
+        self.recv: IO[bytes] = os.fdopen(from_child_r, "rb")
+
+    def handshake(self) -> None:
+        """Send the parent's sys.path; wait until the worker is ready (EOFError: it died)."""
+        send_frame(self.send, {"path": list(sys.path), "main_path": main_path()})
+        kind, _ = recv_frame(self.recv)
+        if kind != "ready":
+            raise EOFError(f"worker {self.proc.pid} answered {kind!r} instead of 'ready'")
+        self.ready = True
+
+    def kill(self) -> None:
+        with contextlib.suppress(OSError):
+            self.proc.kill()
+
+    def stop(self) -> None:
+        """End of input: the worker exits after its current task."""
+        with contextlib.suppress(OSError):
+            self.send.close()
+        try:
+            self.proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self.kill()
+            self.proc.wait()
+        with contextlib.suppress(OSError):
+            self.recv.close()

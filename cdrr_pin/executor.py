@@ -24,15 +24,11 @@ their task and exit. Workers never outlive the parent: the kernel kills them whe
 from __future__ import annotations
 
 import asyncio
-import contextlib
-import os
 import pickle
 import queue
 import re
 import signal
 import struct
-import subprocess
-import sys
 import threading
 import uuid
 import warnings
@@ -41,12 +37,13 @@ from collections.abc import Callable, Collection
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Future
 from concurrent.futures import wait as futures_wait
 from types import TracebackType
-from typing import IO, Any
+from typing import Any
 
-from cdrr_pin._child import python_command, usable_cpus
-from cdrr_pin._frames import recv_frame, send_frame
+from cdrr_pin._child import usable_cpus
+from cdrr_pin._frames import recv_frame
 from cdrr_pin._moved import moved_getattr
 from cdrr_pin._scheduler import check_scheduler_address, close_quietly, probe_scheduler
+from cdrr_pin._worker import Worker
 from cdrr_pin.errors import ClusterLost, InvalidArgument, WorkerDied
 from cdrr_pin.reporting import reporting_to
 
@@ -107,67 +104,6 @@ class Executor(ABC):
             self.close()
 
 
-def _main_path() -> str | None:
-    """The parent's main script, when it is a script (not ``python -m`` nor interactive)."""
-    main = sys.modules.get("__main__")
-    spec = getattr(main, "__spec__", None)
-    if spec is not None and spec.name and (spec.name == "__main__" or "." in spec.name):
-        return None  # python -m pkg: nothing to load, as multiprocessing does
-    path = getattr(main, "__file__", None)
-    return str(path) if path and os.path.isfile(path) else None
-
-
-class _Worker:
-    """One worker process and the pipes to it (owned by one serving thread)."""
-
-    def __init__(self) -> None:
-        to_child_r, to_child_w = os.pipe()
-        from_child_r, from_child_w = os.pipe()
-        try:
-            self.proc = subprocess.Popen(
-                python_command(  # this cdrr_pin, not one in the current directory
-                    "from cdrr_pin._worker import main\nsys.exit(main(sys.argv[1:]))",
-                    str(to_child_r),
-                    str(from_child_w),
-                    str(os.getpid()),
-                ),
-                stdin=subprocess.DEVNULL,
-                pass_fds=(to_child_r, from_child_w),
-                start_new_session=True,  # terminal signals go to the parent only
-                close_fds=True,
-            )
-        finally:
-            os.close(to_child_r)
-            os.close(from_child_w)
-        self.ready = False
-        self.send: IO[bytes] = os.fdopen(to_child_w, "wb")
-        self.recv: IO[bytes] = os.fdopen(from_child_r, "rb")
-
-    def handshake(self) -> None:
-        """Send the parent's sys.path; wait until the worker is ready (EOFError: it died)."""
-        send_frame(self.send, {"path": list(sys.path), "main_path": _main_path()})
-        kind, _ = recv_frame(self.recv)
-        if kind != "ready":
-            raise EOFError(f"worker {self.proc.pid} answered {kind!r} instead of 'ready'")
-        self.ready = True
-
-    def kill(self) -> None:
-        with contextlib.suppress(OSError):
-            self.proc.kill()
-
-    def stop(self) -> None:
-        """End of input: the worker exits after its current task."""
-        with contextlib.suppress(OSError):
-            self.send.close()
-        try:
-            self.proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            self.kill()
-            self.proc.wait()
-        with contextlib.suppress(OSError):
-            self.recv.close()
-
-
 def pool_size(tasks: int, workers: int | None = None) -> int:
     """How many local worker processes to start for ``tasks`` tasks: ``workers`` (default: one
     per CPU this process may use, :func:`~cdrr_pin._child.usable_cpus`), never more than the
@@ -202,13 +138,13 @@ class LocalExecutor(Executor):
         )
         self._events: queue.SimpleQueue[Any] = queue.SimpleQueue()
         self._threads: list[threading.Thread] = []
-        self._workers: set[_Worker] = set()
+        self._workers: set[Worker] = set()
         self._lock = threading.Lock()
         self._closed = False
         self._abandoned = False
 
     def _serve(self) -> None:
-        worker: _Worker | None = None
+        worker: Worker | None = None
         try:
             while True:
                 item = self._tasks.get()
@@ -239,7 +175,7 @@ class LocalExecutor(Executor):
                             if self._abandoned:
                                 fut.cancel()
                                 return
-                        worker = _Worker()
+                        worker = Worker()
                         with self._lock:
                             self._workers.add(worker)
                             if self._abandoned:
@@ -274,7 +210,7 @@ class LocalExecutor(Executor):
                 with self._lock:
                     self._workers.discard(worker)
 
-    def _run_one(self, worker: _Worker, fut: Future[Any], payload: bytes, label: str) -> None:
+    def _run_one(self, worker: Worker, fut: Future[Any], payload: bytes, label: str) -> None:
         worker.send.write(payload)
         worker.send.flush()
         while True:
