@@ -372,8 +372,11 @@ def test_registry_names():
 # --- the qpsolvers backends as named baselines -------------------------------------------------
 
 
-@pytest.mark.parametrize("backend", ["daqp", "quadprog", "proxqp", "clarabel"])
+@pytest.mark.parametrize("backend", ["daqp", "quadprog", "proxqp", "clarabel", "osqp"])
+@pytest.mark.filterwarnings("error::qpsolvers.warnings.SparseConversionWarning")
 def test_qpsolvers_backends_as_baselines(backend, paper_robot):
+    """Each backend's answers against a brute-force QP; a sparse-only backend (Clarabel,
+    OSQP) is given sparse matrices (qpsolvers warns when it has to convert them)."""
     if backend not in installed_backends():
         pytest.skip(f"{backend} is not installed (pip install 'cdrr-pin[bench]')")
     lo, hi = paper_robot.tension_bounds
@@ -393,10 +396,14 @@ def test_qpsolvers_backends_as_baselines(backend, paper_robot):
 
 
 @pytest.mark.parametrize("scale", [1e-200, 1e200, 0.0])
+@pytest.mark.filterwarnings("error:overflow:RuntimeWarning")
+@pytest.mark.filterwarnings("error:invalid value:RuntimeWarning")
+@pytest.mark.filterwarnings("error:divide by zero:RuntimeWarning")
 def test_extreme_structure_matrices_give_finite_answers(scale):
-    """Huge, tiny or zero entries: no exception from deep inside numpy, no NaN; a zero A with
-    a non-zero τ cannot be allocated; entries beyond the engine's limit on lever arms are a
-    named error that names the entry."""
+    """Huge, tiny or zero entries: no exception from deep inside numpy, no NaN and no numpy
+    warning (overflow, invalid value, division by zero: errors here); a zero A with a non-zero
+    τ cannot be allocated; entries beyond the engine's limit on lever arms are a named error
+    that names the entry."""
     A = scale * np.random.default_rng(10).normal(size=(3, 5))
     for a in _all(1.0, 150.0, 2):
         if scale > MAX_STRUCTURE:

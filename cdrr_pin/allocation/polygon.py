@@ -201,7 +201,9 @@ class FeasiblePolygonAllocator(MidRangeAllocator):
             )
         lo, hi = self._box()
         Fp, N, rank = null_space_frame(A, tau)
-        if rank != n or not math.isfinite(float(Fp @ Fp)):
+        with np.errstate(over="ignore"):  # |F_p|² beyond float range is what this detects
+            huge = not math.isfinite(float(Fp @ Fp))
+        if rank != n or huge:
             return clip_and_judge(A, tau, Fp, lo, hi, self.name, t0, 0, failed=True)
         P = feasible_polygon(Fp, N, lo, hi)
         if P.shape[0] == 0:

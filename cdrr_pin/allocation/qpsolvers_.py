@@ -75,6 +75,10 @@ class QpsolversAllocator(Allocator):
             )
         self.solver = solver
         self.solver_options = dict(solver_options or {})
+        import qpsolvers
+
+        # a backend that takes sparse matrices only (OSQP, Clarabel, ...) is given them
+        self._sparse_only = solver not in qpsolvers.dense_solvers
         self.name = f"qpsolvers:{solver}"
 
     def _options(self) -> dict[str, object]:
@@ -89,8 +93,14 @@ class QpsolversAllocator(Allocator):
         tau_norm = _linalg.norm(tau)
         sol = None
         if max(float(np.abs(A).max()), float(np.abs(tau).max())) <= OSQP_RANGE:
+            P: Any = np.diag(self._h)
+            Aeq: Any = A
+            if self._sparse_only:  # what qpsolvers would convert them to, without its warning
+                import scipy.sparse as spa
+
+                P, Aeq = spa.csc_matrix(P), spa.csc_matrix(A)
             problem = qpsolvers.Problem(
-                P=np.diag(self._h), q=-self._h * c, A=A, b=tau, lb=lo, ub=np.minimum(hi, 1e20)
+                P=P, q=-self._h * c, A=Aeq, b=tau, lb=lo, ub=np.minimum(hi, 1e20)
             )
             try:
                 sol = qpsolvers.solve_problem(problem, solver=self.solver, **self.solver_options)
