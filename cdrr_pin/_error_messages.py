@@ -32,24 +32,53 @@ def infeasible_torque(tau: Sequence[float], tensions: Sequence[float], residual:
     )
 
 
-def unstable_time_step(dt: float, dt_max: float, rho: float, controller: str) -> str:
+def unstable_time_step(
+    dt: float,
+    dt_max: float,
+    spectral_radius: float,
+    controller: str,
+    joint_torques: str = "",
+    continuous_abscissa: float | None = None,
+) -> str:
     """:class:`~cdrr_pin.errors.UnstableTimeStep`: the step dt [s], the largest stable one
-    dt_max [s] (0: none), the spectral radius ρ at dt, and what to change."""
+    dt_max [s] (0: none), the spectral radius ρ at dt, and what to change: the joint torques'
+    parameters (a patient's) when they are given (the controller alone is stable at dt), else
+    the controller's gains; "every step" only when the continuous-time loop's abscissa [1/s]
+    is >= 0 (or unknown)."""
+    rho, abscissa = spectral_radius, continuous_abscissa
     shown = f"{rho:.4f}" if abs(rho - 1.0) > 5e-5 else f"{rho:.8f}"
+    loop = controller + (f" and the joint torques {joint_torques}" if joint_torques else "")
+    who = (
+        "lower the joint torques' stiffness or damping (the controller alone is stable at this "
+        "step): the patient's passive stiffness or damping, spasticity gain or voluntary "
+        "bandwidth"
+        if joint_torques
+        else ""
+    )
     head = (
-        f"time step dt = {dt:g} s with {controller}: the sampled closed loop (plant "
+        f"time step dt = {dt:g} s with {loop}: the sampled closed loop (plant "
         f"and controller, linearised) has spectral radius {shown}"
     )
     if dt_max > 0.0:
         limit = f"{dt_max:.3g} s"
+        return (
+            head
+            + f" (largest stable step {limit}): unstable, use dt < {limit}, or "
+            + (
+                who
+                or "lower the controller's gains (the fastest pole of M^-1 K_D sets the limit: a "
+                "smaller K_D, K_P, or a boundary layer's phi rho^2 / beta_min, raises it)"
+            )
+        )
+    if abscissa is not None and abscissa < 0.0:
         return head + (
-            f" (largest stable step {limit}): unstable, use dt < {limit}, or lower the "
-            "controller's gains (the fastest pole of M^-1 K_D sets the limit: a smaller "
-            "K_D, K_P, or a boundary layer's phi rho^2 / beta_min, raises it)"
+            ": unstable at every step longer than 1e-9 s (the continuous-time loop is stable, "
+            "but its fastest mode is too fast to sample); "
+            + (who or "lower the controller's gains")
         )
     return head + (
         ": unstable at every time step (the continuous-time closed loop has a pole "
-        "with a real part >= 0); change the controller's gains, not the step"
+        "with a real part >= 0); " + (who or "change the controller's gains, not the step")
     )
 
 

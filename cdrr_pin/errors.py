@@ -217,22 +217,25 @@ class UnstableTimeStep(SimulationError, ValueError):
     """The time step is too large for the closed loop: its sampled linearisation is unstable.
 
     Attributes:
-        dt: The time step refused [s].
-        dt_max: Largest stable step of the linearised closed loop [s].
-        spectral_radius: Spectral radius of the sampled closed loop at ``dt`` (≥ 1).
-        controller: The controller's description.
+        dt, dt_max, spectral_radius: The step refused, the largest stable one [s], ρ at dt.
+        controller, joint_torques: The controller's description; the joint torques' (a
+            patient's) when the controller alone is stable at ``dt`` (they are at fault).
+        continuous_abscissa: The continuous-time loop's largest eigenvalue real part [1/s].
     """
 
     def __init__(
-        self, dt: float, dt_max: float, spectral_radius: float, controller: str = "the controller"
+        self,
+        dt: float,
+        dt_max: float,
+        spectral_radius: float,
+        controller: str = "the controller",
+        joint_torques: str = "",
+        continuous_abscissa: float | None = None,
     ) -> None:
-        self.dt = float(dt)
-        self.dt_max = float(dt_max)
-        self.spectral_radius = float(spectral_radius)
-        self.controller = controller
-        super().__init__(
-            _msg.unstable_time_step(self.dt, self.dt_max, self.spectral_radius, controller)
-        )
+        self.dt, self.dt_max = float(dt), float(dt_max)
+        self.spectral_radius, self.controller = float(spectral_radius), controller
+        self.joint_torques, self.continuous_abscissa = joint_torques, continuous_abscissa
+        super().__init__(_msg.unstable_time_step(**self.__dict__))
 
 
 class UnresolvedMode(SimulationError, ValueError):
@@ -247,10 +250,8 @@ class UnresolvedMode(SimulationError, ValueError):
     """
 
     def __init__(self, what: str, value: float, mode: str, works: float, change: str) -> None:
-        self.what = what
-        self.value = float(value)
-        self.mode = mode
-        self.works = float(works)
+        self.what, self.value = what, float(value)
+        self.mode, self.works = mode, float(works)
         super().__init__(
             f"{what} {self.value:g} s cannot resolve {mode}: use {what} <= {self.works:.3g} s"
             f" ({change})"

@@ -189,8 +189,17 @@ class Simulation:
                 controller, self.robot, trajectory, self.control_dt, self.joint_torques
             )
             if not check.stable:
+                at_fault = ""  # the patient's torques, when the controller alone is stable
+                if self.joint_torques:
+                    own = check_time_step(controller, self.robot, trajectory, self.control_dt)
+                    at_fault = ", ".join(map(repr, self.joint_torques)) if own.stable else ""
                 error = UnstableTimeStep(
-                    self.control_dt, check.dt_max, check.spectral_radius, repr(controller)
+                    self.control_dt,
+                    check.dt_max,
+                    check.spectral_radius,
+                    repr(controller),
+                    at_fault,
+                    check.continuous_abscissa,
                 )
                 if check_dt == "raise":
                     raise error
