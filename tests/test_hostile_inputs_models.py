@@ -11,12 +11,15 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from hostile_inputs import short_data, write_scenario
 
+import cdrr_pin
 from cdrr_pin import load_robot
 from cdrr_pin.cli import main
-from cdrr_pin.errors import InvalidArgument, UnsupportedJoint
+from cdrr_pin.errors import CdrrError, InvalidArgument, UnsupportedJoint
 from cdrr_pin.model import resources
 
 
@@ -96,3 +99,35 @@ def test_run_refuses_a_reordered_joint_list_before_simulating(tmp_path, capsys):
     assert code == 2 and "Traceback" not in err
     assert "list them as ['phi1', 'phi2', 'phi3']" in err
     assert not list(out.glob("*.npz"))
+
+
+def test_an_empty_joint_list_is_refused_naming_the_joints():
+    """joints = [] would lock every joint: a robot with nq = 0, which failed later inside the
+    cable geometry with numpy's 'cannot reshape array of size 0'."""
+    with pytest.raises(InvalidArgument, match=r"joints is empty") as info:
+        load_robot(resources.paper_urdf(), joints=[])
+    assert "['phi1', 'phi2', 'phi3']" in str(info.value)  # the paper's URDF has these three
+
+
+def test_run_refuses_an_empty_joint_list_by_its_key(tmp_path, capsys):
+    data = short_data()
+    data["robot"] = {"cables": str(resources.paper_cables()), "joints": []}
+    path = write_scenario(tmp_path, data)
+    out = tmp_path / "out"
+    code = main(["run", str(path), "--out", str(out), "--workers", "1"])
+    err = capsys.readouterr().err
+    assert code == 2 and "Traceback" not in err
+    assert "key 'robot.joints': expected a non-empty list of joint names, got []" in err
+    assert not list(out.glob("*.npz"))
+
+
+def test_a_design_file_refuses_an_empty_joint_list_by_its_key(tmp_path):
+    from cdrr_pin.design.config import load_design
+
+    shipped = Path(cdrr_pin.__file__).parent / "scenario" / "human_arm.design.toml"
+    text = shipped.read_text()
+    line = next(x for x in text.splitlines() if x.startswith("joints = ["))
+    path = tmp_path / "d.toml"
+    path.write_text(text.replace(line, "joints = []"))
+    with pytest.raises(CdrrError, match=r"key 'robot\.joints': expected a non-empty list"):
+        load_design(path)

@@ -362,10 +362,16 @@ def reduce_model(
     apply those numbers to the wrong joints; it is refused, with the order to write.
 
     Raises:
-        InvalidArgument: A joint name is not in the model (the message lists the joints), is
-            listed twice, or the list is not in the model's order (the message gives it).
+        InvalidArgument: No joint given, a joint name is not in the model (the message lists
+            the joints), is listed twice, or the list is not in the model's order (the message
+            gives it).
     """
     names = list(model.names)
+    if not joints:
+        raise InvalidArgument(
+            f"joints is empty: a robot needs at least one joint of {source}; list the joints to "
+            f"keep (of {names[1:]}), or leave joints out to keep them all"
+        )
     missing = [j for j in joints if j not in names]
     if missing:
         raise InvalidArgument(

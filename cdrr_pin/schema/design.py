@@ -30,7 +30,9 @@ class DesignRobot(Arm):
 
     urdf: Annotated[str, FilePath()] | None = None
     """URDF of the arm: a path (relative to this file) or example-robot-data:<path>."""
-    joints: Annotated[tuple[Annotated[str, Text()], ...], ListOf("joint names")] | None = None
+    joints: (
+        Annotated[tuple[Annotated[str, Text()], ...], ListOf("joint names", min_size=1)] | None
+    ) = None
     """Keep only these joints, listed in the URDF's order (another order is refused)."""
     hand_frame: Annotated[str, Text(what="a frame name (a string)")] = "hand"
     """The hand frame (for a hand-force box)."""

@@ -140,7 +140,9 @@ class Robot(Arm):
     """Cable file (*.cables.toml) of the arm; "" or absent: the paper's four cables."""
     hand_frame: Annotated[str, Text(what="a frame name (a string)")] = "hand"
     """The frame whose position the planner tracks (the hand)."""
-    joints: Annotated[tuple[Annotated[str, Text()], ...], ListOf("joint names")] | None = None
+    joints: (
+        Annotated[tuple[Annotated[str, Text()], ...], ListOf("joint names", min_size=1)] | None
+    ) = None
     """Keep only these joints of the URDF (the others are locked), listed in the URDF's order,
     which is the order of q, q0_deg and per-joint gains: another order is refused."""
 
