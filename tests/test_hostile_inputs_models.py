@@ -19,7 +19,7 @@ from hostile_inputs import short_data, write_scenario
 import cdrr_pin
 from cdrr_pin import load_robot
 from cdrr_pin.cli import main
-from cdrr_pin.errors import CdrrError, InvalidArgument, UnsupportedJoint
+from cdrr_pin.errors import CdrrError, InvalidArgument, MalformedUrdf, UnsupportedJoint
 from cdrr_pin.model import resources
 
 
@@ -131,3 +131,31 @@ def test_a_design_file_refuses_an_empty_joint_list_by_its_key(tmp_path):
     path.write_text(text.replace(line, "joints = []"))
     with pytest.raises(CdrrError, match=r"key 'robot\.joints': expected a non-empty list"):
         load_design(path)
+
+
+FIXED_ONLY = """<?xml version="1.0"?>
+<robot name="rigid">
+  <link name="base"/>
+  <link name="arm"><inertial><origin xyz="0 0 -0.1"/><mass value="1.0"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="hand"/>
+  <joint name="j1" type="fixed"><parent link="base"/><child link="arm"/></joint>
+  <joint name="j2" type="fixed"><parent link="arm"/><child link="hand"/>
+    <origin xyz="0 0 -0.3"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.parametrize("with_cables", [False, True])
+def test_a_urdf_without_a_moving_joint_is_refused_naming_it(tmp_path, with_cables):
+    """Every joint fixed: nq = 0. Before, numpy's 'cannot reshape array of size 0' from the
+    cable geometry, or without cables a robot of no joints."""
+    urdf = tmp_path / "rigid.urdf"
+    urdf.write_text(FIXED_ONLY)
+    cables = tmp_path / "rigid.cables.toml"
+    cables.write_text(
+        '[defaults]\nf_min = 1.0\nf_max = 100.0\n[[cable]]\nname = "c1"\n'
+        'anchor = [0.5, 0.0, 0.0]\nframe = "hand"\n'
+    )
+    with pytest.raises(MalformedUrdf, match=r"rigid\.urdf: has no moving joint"):
+        load_robot(urdf, cables if with_cables else None)

@@ -56,9 +56,15 @@ def check_model(model: pin.Model, source: str) -> None:
 
     Raises:
         UnsupportedJoint: A joint with nq ≠ nv (the message names it and what to change).
-        MalformedUrdf: A non-finite or non-physical magnitude (the message names the joint,
-            the value and the limit).
+        MalformedUrdf: No moving joint, or a non-finite or non-physical magnitude (the
+            message names the joint, the value and the limit).
     """
+    if model.nq == 0:
+        raise MalformedUrdf(
+            source,
+            "has no moving joint (every joint is fixed): a cable robot needs at least one "
+            "revolute or prismatic joint with <limit lower=... upper=...>",
+        )
     for jid in range(1, model.njoints):
         joint = model.joints[jid]
         name = str(model.names[jid])
