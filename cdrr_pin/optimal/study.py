@@ -14,7 +14,6 @@ as the reference of the path term, the plan as the warm start), and measures bot
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -66,9 +65,14 @@ class MotionMeasures:
 
 
 def measure(
-    robot: CableRobot, traj: JointTrajectory, sample_dt: float = SAMPLE_DT
+    robot: CableRobot,
+    traj: JointTrajectory,
+    sample_dt: float = SAMPLE_DT,
+    path: JointTrajectory | None = None,
 ) -> MotionMeasures:
-    """Minimum-norm tensions, margins and hand positions along ``traj`` every ``sample_dt``."""
+    """Minimum-norm tensions, margins and hand positions along ``traj`` every ``sample_dt``;
+    the hand's deviation from ``path``'s X_des (default ``traj``'s own: an optimal motion's
+    X_des is its own hand, so it must be measured against the plan's path)."""
     from cdrr_pin.allocation import solve_batch
     from cdrr_pin.workspace.capacity import capacity_margins
 
@@ -81,12 +85,17 @@ def measure(
     tensions = np.array(rec.tensions)
     ok = rec.ok(np.linalg.norm(tau, axis=1))
     tensions[~ok] = np.nan
+    x_des = coarse.hand_des
+    if path is not None:  # the path at the motion's sample times [m]
+        x_des = np.column_stack(
+            [np.interp(coarse.t, path.t, path.hand_des[:, i]) for i in range(3)]
+        )
     return MotionMeasures(
         t=np.array(coarse.t),
         tensions=tensions,
         margins=capacity_margins(a_stack, f_min, f_max, tau),
         hand=np.array(coarse.hand),
-        hand_des=np.array(coarse.hand_des),
+        hand_des=np.array(x_des),
         feasible=float(np.mean(ok)),
     )
 
@@ -126,10 +135,14 @@ class Comparison:
             f"{'int dX^2 dt':>12s} {'max dX':>8s}",
         ]
         for name, row in self.table().items():
+            path = (  # the own-tension row has no path columns: blank, not "nan"
+                f" {row['path_integral']:12.3g} {row['max_path_error']:8.4f}"
+                if "path_integral" in row
+                else ""
+            )
             lines.append(
                 f"{name:24s} {row['tension_integral']:11.1f} {row['peak_tension']:8.2f} "
-                f"{row['min_margin']:11.3f} {row.get('path_integral', math.nan):12.3g} "
-                f"{row.get('max_path_error', math.nan):8.4f}"
+                f"{row['min_margin']:11.3f}{path}"
             )
         ratio = (
             self.table()["jla"]["tension_integral"] / self.table()["optimal"]["tension_integral"]
@@ -176,7 +189,7 @@ def compare(
         motion=motion,
         optimal=optimal,
         jla_measures=measure(robot, jla, sample_dt),
-        optimal_measures=measure(robot, optimal, sample_dt),
+        optimal_measures=measure(robot, optimal, sample_dt, path=jla),
     )
     if case is not None:
         spec = next((c for c in s.cases if c.name == case), None)

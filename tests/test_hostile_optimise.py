@@ -1,0 +1,43 @@
+"""Hostile pass over ``cdrr-pin optimise``: the comparison table says what it measured.
+
+The optimal motion's JointTrajectory has its own hand as X_des (so that the loop's hand error
+is its tracking error), and the table measured its "deviation from the scenario's path" against
+that: 0 exactly, whatever the motion did. The deviation must be measured against the path.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("casadi")
+pytest.importorskip("adam.casadi")
+
+from cdrr_pin.optimal.study import SAMPLE_DT, compare
+from cdrr_pin.paper.scenario import load_paper_scenario
+from cdrr_pin.scenario.runner import build_robot
+
+
+def test_the_optimal_motions_path_deviation_is_measured_against_the_path() -> None:
+    s = load_paper_scenario()
+    robot = build_robot(s)
+    cmp = compare(s, robot, intervals=20)
+    row = cmp.table()["optimal"]
+    # independent: the optimised joints' hand by forward kinematics, against the scenario's
+    # path X_des(t) as the JLA plan samples it, every SAMPLE_DT, trapezoidal rule
+    step = round(SAMPLE_DT / (cmp.optimal.t[1] - cmp.optimal.t[0]))
+    t = cmp.optimal.t[::step]
+    hand = np.array([robot.hand_position(q) for q in cmp.optimal.q[::step]])
+    path = cmp.jla.hand_des[::step]
+    dev = np.linalg.norm(hand - path, axis=1)
+    assert dev.max() > 1e-4  # [m] the motion leaves the path: a zero would be a self-comparison
+    assert row["max_path_error"] == pytest.approx(dev.max(), rel=1e-6)
+    assert row["path_integral"] == pytest.approx(np.trapezoid(dev**2, t), rel=1e-6)
+    # and it is the optimiser's own path term, a trapezoid on its 21 knots (h = 0.5 s; measured
+    # 1.49e-4 against 1.67e-4 m^2 s), to that rule's accuracy
+    assert row["path_integral"] == pytest.approx(cmp.motion.costs["path"], rel=0.2)
+    # the text table: the optimal row shows that deviation; the own-tension row, which has no
+    # path columns, shows none (not "nan")
+    lines = {line[:24].strip(): line for line in cmp.text().splitlines()}
+    assert f"{dev.max():8.4f}" in lines["optimal"]
+    assert "nan" not in lines["optimal (own tensions)"]
