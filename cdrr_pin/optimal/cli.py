@@ -34,6 +34,11 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     from cdrr_pin.scenario.runner import build_robot
 
     scenario = load_scenario(args.scenario)
+    if scenario.patient is not None or scenario.patients:
+        from cdrr_pin.errors import ScenarioError
+        from cdrr_pin.schema.scenario import PATIENT_NOT_OPTIMISED
+
+        raise ScenarioError(scenario.source, "patients", PATIENT_NOT_OPTIMISED)
     robot = build_robot(scenario)
     if args.gravity is not None:
         g = np.array(args.gravity, dtype=np.float64)

@@ -46,6 +46,15 @@ MOVED = {
 }
 
 
+#: Why a patient's arm has no optimal motion (``path = "optimal"``, ``cdrr-pin optimise``).
+PATIENT_NOT_OPTIMISED = (
+    "an optimal motion of a patient's arm is not supported: the optimiser builds its symbolic "
+    "model from a URDF file, and a patient's arm is scaled in code; plan the patient's motion "
+    'with path = "cross_body_reach", "waypoints" or "paper", or optimise the arm of a [robot] '
+    "urdf without [patient] / [patients.NAME]"
+)
+
+
 @spec
 class Scenario(Spec):
     """A validated scenario (a study): the arm, the reference, the loop, the controllers and
@@ -165,7 +174,8 @@ class Scenario(Spec):
             )
 
     def _check_patients(self) -> None:
-        """[patient] or [patients.NAME], not both; a patient's arm replaces the URDF's."""
+        """[patient] or [patients.NAME], not both; a patient's arm replaces the URDF's, and
+        is not one the optimiser can read."""
         if self.patient is not None and self.patients:
             raise problem("rule", "give [patient] or [patients.NAME], not both", ("patients",))
         if self.patient is not None or self.patients:
@@ -178,6 +188,8 @@ class Scenario(Spec):
                 raise problem(
                     "rule", "set by the patient (their arm): remove it", ("robot", "hand_frame")
                 )
+            if self.trajectory.path == "optimal":
+                raise problem("rule", PATIENT_NOT_OPTIMISED, ("trajectory", "path"))
 
     # --- reading ------------------------------------------------------------------------
 
