@@ -41,3 +41,18 @@ def test_the_optimal_motions_path_deviation_is_measured_against_the_path() -> No
     lines = {line[:24].strip(): line for line in cmp.text().splitlines()}
     assert f"{dev.max():8.4f}" in lines["optimal"]
     assert "nan" not in lines["optimal (own tensions)"]
+
+
+@pytest.mark.parametrize("g", [["0", "0", "1e9"], ["0", "-9810", "0"], ["nan", "0", "0"]])
+def test_an_unphysical_gravity_is_refused_before_any_work(tmp_path, capsys, g) -> None:  # type: ignore[no-untyped-def]
+    """Before, 1e9 m/s² reached the symbolic model's check, which blamed the robot: 'adam's
+    model ... differs ... by 3.58e-07: the robot was changed after loading'."""
+    from cdrr_pin.cli import main
+    from cdrr_pin.paper.scenario import paper_scenario_path
+
+    out = tmp_path / "out"
+    code = main(["optimise", str(paper_scenario_path()), "--gravity", *g, "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "Traceback" not in err
+    assert "--gravity must be 3 finite numbers [m/s²] of magnitude <= 100" in err
+    assert not out.exists()

@@ -41,9 +41,14 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
         raise ScenarioError(scenario.source, "patients", PATIENT_NOT_OPTIMISED)
     robot = build_robot(scenario)
     if args.gravity is not None:
+        from cdrr_pin.model.world import MAX_GRAVITY
+
         g = np.array(args.gravity, dtype=np.float64)
-        if not np.isfinite(g).all():
-            raise InvalidArgument(f"--gravity must be 3 finite numbers [m/s²], got {args.gravity}")
+        if not (np.isfinite(g).all() and np.linalg.norm(g) <= MAX_GRAVITY):
+            raise InvalidArgument(
+                f"--gravity must be 3 finite numbers [m/s²] of magnitude <= {MAX_GRAVITY:g} "
+                f"(Earth's is 9.81), got {args.gravity}"
+            )
         robot.model.gravity = pin.Motion(np.concatenate([g, np.zeros(3)]))
         robot.data = robot.model.createData()
     out = Path(args.out)
