@@ -553,3 +553,21 @@ def test_output_directory_that_is_a_file(tmp_path):
     blocker.write_text("")
     with pytest.raises(OutputError, match=r"file"):
         _quiet_import(bodies, cables, blocker)
+
+
+def test_a_cable_the_loader_would_refuse_is_refused_before_writing(tmp_path):
+    """A cable anchored at the point it pulls on: link 1's joint is at (0.1, 0.05, -0.2) in the
+    base (its <parent><location>), so an anchor there and an attachment at that joint
+    (ref="joint", location 0) have zero length. Before, the importer wrote the files and said
+    so, and load_robot then refused them."""
+    bodies, _ = _write(tmp_path, "R_X")
+    path = tmp_path / "synthetic_cables.xml"
+    zero = ("z", "joint", [(0, "0.1 0.05 -0.2"), (1, "0 0 0")])
+    path.write_text(_cables([*SYNTHETIC_CABLES, zero]))
+    with pytest.raises(
+        CasprFileError,
+        match=r"synthetic_cables\.xml: the converted model would be "
+        r"refused when loaded \(synthetic\.cables\.toml: cable 'z', field 'anchor'",
+    ):
+        import_caspr(bodies, path, tmp_path / "out")
+    assert not (tmp_path / "out").exists()  # nothing written for a refused model

@@ -13,6 +13,7 @@ Sign convention: CASPR writes ``M q̈ + C + G = −Lᵀ f`` with ``L = ∂l/∂q
 from __future__ import annotations
 
 import os
+import tempfile
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -96,6 +97,29 @@ def _model_name(bodies: Path, name: str | None) -> str:
     return name
 
 
+def _check_loads(urdf: str, toml: str, name: str, cables_xml: Path) -> None:
+    """Load the converted files as :func:`~cdrr_pin.load_robot` will, before writing them: a
+    model the loader refuses (a cable of zero length at the neutral configuration, two of its
+    points coinciding) is refused here, naming the CASPR cables file, and nothing is written."""
+    from cdrr_pin.errors import CasprFileError, CdrrError
+    from cdrr_pin.model.robot import load_robot
+
+    with tempfile.TemporaryDirectory() as tmp:
+        urdf_path, cables_path = Path(tmp, f"{name}.urdf"), Path(tmp, f"{name}.cables.toml")
+        urdf_path.write_text(urdf, encoding="utf-8")
+        cables_path.write_text(toml, encoding="utf-8")
+        try:
+            load_robot(urdf_path, cables_path)
+        except CdrrError as exc:
+            problem = str(exc).replace(tmp + os.sep, "")
+            raise CasprFileError(
+                cables_xml,
+                None,
+                f"the converted model would be refused when loaded ({problem}); change the "
+                "cable's attachments here",
+            ) from None
+
+
 def import_caspr(
     bodies_xml: str | os.PathLike[str],
     cables_xml: str | os.PathLike[str],
@@ -143,6 +167,7 @@ def import_caspr(
         header += f"\nPrincipal inertias below {minimum:g} kg m^2 raised to it (--min-inertia)."
     urdf = urdf_text(bodies, model_name, tensors, header)
     toml = cables_text(cables, bodies, header)
+    _check_loads(urdf, toml, model_name, cables_path)
     check_output_dir(out_dir)
     urdf_path = atomic_write_text(out_dir / f"{model_name}.urdf", urdf)
     cables_out = atomic_write_text(out_dir / f"{model_name}.cables.toml", toml)
