@@ -7,6 +7,7 @@ link with offsets everywhere, "joint"-referenced inertia and attachments on one 
 
 from __future__ import annotations
 
+import os
 import warnings
 from pathlib import Path
 
@@ -571,3 +572,15 @@ def test_a_cable_the_loader_would_refuse_is_refused_before_writing(tmp_path):
     ):
         import_caspr(bodies, path, tmp_path / "out")
     assert not (tmp_path / "out").exists()  # nothing written for a refused model
+
+
+def test_a_directory_or_fifo_given_as_a_caspr_file_is_named_as_such(tmp_path):
+    """Before, a directory was 'CASPR bodies file not found (check the path)': it exists."""
+    bodies, cables = _write(tmp_path, "R_X")
+    with pytest.raises(CasprFileError, match=r"the CASPR bodies file given is a directory"):
+        import_caspr(tmp_path, cables, tmp_path / "out")
+    fifo = tmp_path / "cables.fifo"
+    os.mkfifo(fifo)
+    with pytest.raises(CasprFileError, match=r"the CASPR cables file given is not a regular file"):
+        import_caspr(bodies, fifo, tmp_path / "out")
+    assert not (tmp_path / "out").exists()

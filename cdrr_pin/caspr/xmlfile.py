@@ -120,7 +120,10 @@ def read_xml(path: str | os.PathLike[str], root_tag: str, dtd: str, what: str) -
     """
     p = Path(path)
     if not p.is_file():
-        raise CasprFileError(p, None, f"{what} not found (check the path)")
+        if not p.exists():
+            raise CasprFileError(p, None, f"{what} not found (check the path)")
+        kind = "a directory" if p.is_dir() else "not a regular file"
+        raise CasprFileError(p, None, f"the {what} given is {kind}; give the path of the XML file")
     size = p.stat().st_size
     if size > MAX_FILE_BYTES:
         raise CasprFileError(
