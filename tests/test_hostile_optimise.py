@@ -56,3 +56,37 @@ def test_an_unphysical_gravity_is_refused_before_any_work(tmp_path, capsys, g) -
     assert code == 2 and "Traceback" not in err
     assert "--gravity must be 3 finite numbers [m/s²] of magnitude <= 100" in err
     assert not out.exists()
+
+
+def test_ctrl_c_during_ipopt_is_an_interrupt_not_a_failed_request() -> None:
+    """CasADi turns the KeyboardInterrupt of a Ctrl-C into IPOPT's NonIpopt_Exception_Thrown and
+    returns: before, cdrr-pin optimise then printed 'NO optimal motion: the request failed' with
+    rc 2, as if the problem were infeasible. SIGINT is sent to this process 1 s into a solve
+    that takes far longer (2000 intervals, a margin constraint, a cold start)."""
+    import os
+    import signal
+    import threading
+    import time
+
+    from cdrr_pin import load_robot
+    from cdrr_pin.paper import PHI0
+    from cdrr_pin.planning.optimise_model import symbolic_arm
+    from cdrr_pin.planning.optimise_problem import build_problem
+    from cdrr_pin.planning.optimise_solve import initial_guess, make_spec, solve
+
+    robot = load_robot()
+    q0 = np.array(PHI0)
+    request = {"duration": 10.0, "hand_end": robot.hand_position(q0 + 0.2), "q0": q0}
+    spec = make_spec(robot, {**request, "intervals": 2000, "min_margin": 4.5})
+    problem = build_problem(symbolic_arm(robot), spec)
+    guess = initial_guess(robot, spec, None)
+    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            solve(robot, problem, guess)
+    finally:
+        timer.cancel()
+    assert time.perf_counter() - start < 60.0  # [s] IPOPT stopped at the interrupt
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored

@@ -9,9 +9,12 @@ with minimum-norm tensions along it), solves, and checks the answer with Pinocch
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
+import threading
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -213,6 +216,37 @@ def initial_guess(
     return q, v, acc, _min_norm(robot, spec, q, tau)
 
 
+@contextlib.contextmanager
+def _interrupts_kept() -> Iterator[None]:
+    """Ctrl-C (or SIGTERM) during IPOPT ends the block with KeyboardInterrupt.
+
+    CasADi runs Python's signal handlers between iterations, turns the KeyboardInterrupt they
+    raise into IPOPT's ``NonIpopt_Exception_Thrown`` and returns as if the request had failed,
+    with a warning: the interrupt is lost. The handlers are wrapped to note the signal (and
+    still run, so that IPOPT stops), and a noted signal is raised once IPOPT has returned.
+    """
+    noted: list[int] = []
+    wrapped: dict[int, Any] = {}
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            previous = signal.getsignal(sig)
+            if callable(previous):  # not SIG_IGN / SIG_DFL: ignored stays ignored
+
+                def note(signum: int, frame: Any, previous: Any = previous) -> None:
+                    noted.append(signum)
+                    previous(signum, frame)
+
+                wrapped[sig] = previous
+                signal.signal(sig, note)
+    try:
+        yield
+    finally:
+        for restored, handler in wrapped.items():
+            signal.signal(restored, handler)
+    if noted:
+        raise KeyboardInterrupt
+
+
 def solve(
     robot: CableRobot,
     problem: Transcription,
@@ -222,7 +256,10 @@ def solve(
     """Solve a built program from ``guess`` and check the answer (module docstring)."""
     start = time.perf_counter()
     x0 = problem.pack(*guess)
-    out = problem.solver(x0=x0, lbx=problem.lbx, ubx=problem.ubx, lbg=problem.lbg, ubg=problem.ubg)
+    with _interrupts_kept():
+        out = problem.solver(
+            x0=x0, lbx=problem.lbx, ubx=problem.ubx, lbg=problem.lbg, ubg=problem.ubg
+        )
     solve_time = time.perf_counter() - start
     stats = problem.solver.stats()
     x = np.asarray(out["x"], dtype=np.float64).ravel()
