@@ -18,7 +18,7 @@ from cdrr_pin.schema.types import Integer, Leaf, Number, Text, is_number, proble
 #: The metrics every successful run records (``case_metrics``), and their kinds: ``"number"``
 #: (NaN allowed: an empty window gives one), ``"count"`` (an integer >= 0), ``"text"``,
 #: ``"counts"`` (a table of integers >= 0). Other metrics a run adds are allowed (numbers,
-#: text or counts).
+#: text, counts, or rows: a list of tables of numbers, a therapy session's ``repetitions``).
 METRICS: dict[str, str] = {
     "tracking_integral": "number",
     "tension_integral": "number",
@@ -61,13 +61,21 @@ class MetricsTable(Leaf):
             )
         for key, v in value.items():
             kind = METRICS.get(key) or (
-                "text" if isinstance(v, str) else "counts" if isinstance(v, dict) else "number"
+                "text"
+                if isinstance(v, str)
+                else "counts"
+                if isinstance(v, dict)
+                else "rows"
+                if isinstance(v, list)
+                else "number"
             )
             ok = {
                 "number": is_number(v),  # NaN and inf included: values a run can produce
                 "count": _count(v),
                 "text": isinstance(v, str),
                 "counts": isinstance(v, dict) and all(_count(c) for c in v.values()),
+                "rows": isinstance(v, list)
+                and all(isinstance(r, dict) and all(map(is_number, r.values())) for r in v),
             }[kind]
             if not ok:
                 raise problem("metric", f"expected a {kind} for this metric, got {shown(v)}", key)

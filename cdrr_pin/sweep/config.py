@@ -180,6 +180,14 @@ def parse_sweep(
     if not base_file.is_absolute():
         base_file = base_dir / base_file
     base = load_scenario(base_file)
+    if base.session.repetitions > 1:  # a run would be the whole session, not one motion
+        raise fail(
+            "base",
+            f"the base scenario {base.source} is a therapy session of "
+            f"{base.session.repetitions} repetitions ([session] repetitions); a sweep's run is "
+            f"one motion of duration = {base.duration:g} s (its uncertainty window, the "
+            "length of its records): sweep a copy of the base with repetitions = 1",
+        )
 
     for c in spec.controllers:
         if c not in base.controllers:

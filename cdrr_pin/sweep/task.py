@@ -121,9 +121,11 @@ def prepare_task(task: SweepTask) -> PreparedCase:
 
 
 def _plain(value: Any) -> Any:
-    """JSON-ready copy (ints, floats, strings, dicts)."""
+    """JSON-ready copy (ints, floats, strings, dicts, lists: a session's repetition rows)."""
     if isinstance(value, dict):
         return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
     if isinstance(value, bool | int | str) or value is None:
         return value
     return float(value)

@@ -1,0 +1,65 @@
+"""Hostile pass over sweeps of therapy scenarios (patients, sessions).
+
+A patient's run records a metric ``repetitions`` (a row of numbers per repetition): every run of
+such a sweep failed with ``TypeError: float() argument must be ... not 'list'`` when its record
+was written, after the whole simulation. A session of several repetitions simulates
+repetitions x duration, which the sweep's records refused ("simulated 100 s, more than the
+sweep's 10 s") and redid on every call: such a base is refused when the sweep is read.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+import cdrr_pin
+from cdrr_pin.cli import main
+from cdrr_pin.errors import CdrrError
+from cdrr_pin.sweep.config import load_sweep
+
+SHIPPED = Path(cdrr_pin.__file__).parent / "scenario"
+
+
+def _base(tmp_path: Path, repetitions: int) -> Path:
+    for cables in SHIPPED.glob("patient_*.cables.toml"):
+        shutil.copy(cables, tmp_path / cables.name)
+    text = (SHIPPED / "assist_as_needed.toml").read_text()
+    assert "repetitions = 10" in text
+    path = tmp_path / "aan.toml"
+    path.write_text(text.replace("repetitions = 10", f"repetitions = {repetitions}", 1))
+    return path
+
+
+def _sweep(tmp_path: Path, repetitions: int) -> Path:
+    base = _base(tmp_path, repetitions)
+    path = tmp_path / "sweep.toml"
+    path.write_text(
+        f'name = "aan"\nbase = "{base.name}"\ncontrollers = ["tracking"]\nsamples = 1\n'
+        'seed = 1\nduration = 0.5\n[parameters.kp_scale]\ndistribution = "fixed"\nvalue = 1.0\n'
+    )
+    return path
+
+
+def test_a_sweep_of_a_session_is_refused_when_read(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(CdrrError, match=r"key 'base': .* therapy session of 10 repetitions"):
+        load_sweep(_sweep(tmp_path, 10))
+
+
+def test_a_patients_run_is_recorded_with_its_repetition_rows(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    sweep = _sweep(tmp_path, 1)
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "s"), "--no-figures"]) == 0
+    (record,) = (tmp_path / "s" / "runs").glob("*.json")
+    rec = json.loads(record.read_text())
+    assert rec["status"] == "ok", rec["error"]
+    # independent: cdrr-pin run of the case the sweep simulates (the first patient, the
+    # tracking controller, kp x 1.0, the base has no uncertainty or disturbance), 0.5 s
+    out = tmp_path / "r"
+    args = ["run", str(tmp_path / "aan.toml"), "--case", "small_weak_tracking", "--out", str(out)]
+    assert main([*args, "--duration", "0.5", "--workers", "1"]) == 0
+    capsys.readouterr()
+    run = json.loads((out / "metrics.json").read_text())["small_weak_tracking"]
+    assert len(rec["metrics"]["repetitions"]) == 1
+    assert rec["metrics"]["repetitions"] == run["repetitions"]
