@@ -4,7 +4,8 @@ A patient's run records a metric ``repetitions`` (a row of numbers per repetitio
 such a sweep failed with ``TypeError: float() argument must be ... not 'list'`` when its record
 was written, after the whole simulation. A session of several repetitions simulates
 repetitions x duration, which the sweep's records refused ("simulated 100 s, more than the
-sweep's 10 s") and redid on every call: such a base is refused when the sweep is read.
+sweep's 10 s") and redid on every call, and a base with several patients was swept on its
+first patient alone: such bases are refused when the sweep is read.
 """
 
 from __future__ import annotations
@@ -23,18 +24,24 @@ from cdrr_pin.sweep.config import load_sweep
 SHIPPED = Path(cdrr_pin.__file__).parent / "scenario"
 
 
-def _base(tmp_path: Path, repetitions: int) -> Path:
+def _base(tmp_path: Path, repetitions: int, one_patient: bool = True) -> Path:
     for cables in SHIPPED.glob("patient_*.cables.toml"):
         shutil.copy(cables, tmp_path / cables.name)
     text = (SHIPPED / "assist_as_needed.toml").read_text()
     assert "repetitions = 10" in text
+    text = text.replace("repetitions = 10", f"repetitions = {repetitions}", 1)
+    if one_patient:  # small_weak and its two cases only
+        text = text[: text.index("[patients.small_spastic]")] + "".join(
+            f'[[cases]]\nname = "small_weak_{c}"\ncontroller = "{k}"\npatient = "small_weak"\n\n'
+            for c, k in (("aan", "assist_as_needed"), ("tracking", "tracking"))
+        )
     path = tmp_path / "aan.toml"
-    path.write_text(text.replace("repetitions = 10", f"repetitions = {repetitions}", 1))
+    path.write_text(text)
     return path
 
 
-def _sweep(tmp_path: Path, repetitions: int) -> Path:
-    base = _base(tmp_path, repetitions)
+def _sweep(tmp_path: Path, repetitions: int, one_patient: bool = True) -> Path:
+    base = _base(tmp_path, repetitions, one_patient)
     path = tmp_path / "sweep.toml"
     path.write_text(
         f'name = "aan"\nbase = "{base.name}"\ncontrollers = ["tracking"]\nsamples = 1\n'
@@ -46,6 +53,13 @@ def _sweep(tmp_path: Path, repetitions: int) -> Path:
 def test_a_sweep_of_a_session_is_refused_when_read(tmp_path) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(CdrrError, match=r"key 'base': .* therapy session of 10 repetitions"):
         load_sweep(_sweep(tmp_path, 10))
+
+
+def test_a_sweep_of_several_patients_is_refused_when_read(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """A sweep's run is a controller label: it simulated the first patient only, under the
+    label of the whole study."""
+    with pytest.raises(CdrrError, match=r"key 'base': .* has 4 patients \(small_weak, small_"):
+        load_sweep(_sweep(tmp_path, 1, one_patient=False))
 
 
 def test_a_patients_run_is_recorded_with_its_repetition_rows(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]

@@ -188,6 +188,13 @@ def parse_sweep(
             f"one motion of duration = {base.duration:g} s (its uncertainty window, the "
             "length of its records): sweep a copy of the base with repetitions = 1",
         )
+    if len(base.patients) > 1:  # a sweep's run is a controller, not a case naming a patient
+        raise fail(
+            "base",
+            f"the base scenario {base.source} has {len(base.patients)} patients "
+            f"({', '.join(base.patients)}) and a sweep's run names no case to choose one: "
+            "sweep a copy of the base with one patient ([patient], or one [patients.NAME])",
+        )
 
     for c in spec.controllers:
         if c not in base.controllers:
