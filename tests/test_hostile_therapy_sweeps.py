@@ -77,3 +77,29 @@ def test_a_patients_run_is_recorded_with_its_repetition_rows(tmp_path, capsys) -
     run = json.loads((out / "metrics.json").read_text())["small_weak_tracking"]
     assert len(rec["metrics"]["repetitions"]) == 1
     assert rec["metrics"]["repetitions"] == run["repetitions"]
+
+
+def test_animate_with_a_patients_scenario_draws_the_arm_of_the_runs_patient(
+    tmp_path, capsys
+) -> None:  # type: ignore[no-untyped-def]
+    """``cdrr-pin animate RUN --scenario FILE`` drew every run on the scenario's first patient:
+    a run of the large patient (1.85 m) on the small one's arm (1.55 m), with no error (both
+    arms have 5 joints and 8 cables)."""
+    import numpy as np
+
+    from cdrr_pin.visualisation.animate import load_run, scenario_robot
+
+    base = _base(tmp_path, 1, one_patient=False)
+    out = tmp_path / "r"
+    args = ["run", str(base), "--case", "large_weak_tracking", "--out", str(out)]
+    assert main([*args, "--duration", "0.05", "--workers", "1"]) == 0
+    capsys.readouterr()
+    run = out / "large_weak_tracking.npz"
+    result = load_run(run)
+    robot = scenario_robot(base, result, str(run))
+    # independent: the hand the simulation recorded, on the arm it simulated
+    hand = np.array([robot.hand_position(q) for q in result.q[:: len(result.t) // 4]])
+    np.testing.assert_allclose(hand, result.hand[:: len(result.t) // 4], atol=1e-9)
+    assert "1.85 m" in robot.source
+    page = tmp_path / "page.html"
+    assert main(["animate", str(run), "--scenario", str(base), "--out", str(page)]) == 0

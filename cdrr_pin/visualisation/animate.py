@@ -359,10 +359,7 @@ def page_for_run(
 
         robot = load_options_robot(scenario)
     elif scenario is not None:
-        from cdrr_pin.scenario.config import load_scenario
-        from cdrr_pin.scenario.runner import build_robot
-
-        robot = build_robot(load_scenario(scenario))
+        robot = scenario_robot(scenario, result, str(run))
     else:
         robot = run_robot_spec(result, str(run)).load()
     check_run(robot, result, str(run))
@@ -372,6 +369,29 @@ def page_for_run(
     )
     scene = scene_data(robot, result, rate, title=title)
     return animation_html(scene), scene
+
+
+def scenario_robot(
+    scenario: str | os.PathLike[str], result: SimResult, source: str = "the run"
+) -> CableRobot:
+    """The robot of ``scenario`` that made ``result``: the arm of the run's case (its
+    patient's, when the scenario has patients), or the scenario's robot.
+
+    Raises:
+        InvalidArgument: The scenario has several patients and none of its cases is the run's.
+    """
+    from cdrr_pin.scenario.config import load_scenario
+    from cdrr_pin.scenario.runner import build_robot
+
+    s = load_scenario(scenario)
+    name = result.meta.get("case")
+    case = next((c for c in s.cases if c.name == name), None)
+    if case is None and len(s.patients) > 1:
+        raise InvalidArgument(
+            f"{source}: its case {name!r} is not one of {s.source}'s, whose {len(s.patients)} "
+            "patients have their own arms: give the scenario the run was made with"
+        )
+    return build_robot(s, case)
 
 
 def write_animation(
