@@ -11,7 +11,6 @@ import collections
 import pickle
 import sys
 from collections.abc import Callable, Collection
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -186,41 +185,6 @@ def test_the_papers_disturbance_pickles_and_keeps_its_values() -> None:
     inside = np.array([False, True, True, True, False])
     expected = np.where(inside, 6.0 * np.cos(0.5 * t), 0.0)  # Ω = 6 cos(t/2) N in [8, 9) s
     np.testing.assert_array_equal(got, np.repeat(expected[:, None], 4, axis=1))
-
-
-def test_an_optimal_motion_is_planned_for_each_patients_cable_set(monkeypatch) -> None:
-    """An optimal motion's controls are the tensions: it depends on the cable set. Two patients
-    with the same body and different cable sets shared one plan (the plan key had the body
-    only), so the second case ran the motion optimised for the other's cables."""
-    import dataclasses
-
-    from cdrr_pin.scenario.config import load_scenario
-    from cdrr_pin.schema.motion import Optimal
-
-    root = Path(__file__).resolve().parents[1] / "cdrr_pin" / "scenario"
-    s = load_scenario(root / "assist_as_needed.toml")
-    patients = dict(s.patients)  # small_weak and small_spastic: one body (1.55 m, 52 kg)
-    assert patients["small_weak"].body == patients["small_spastic"].body
-    patients["small_spastic"] = dataclasses.replace(
-        patients["small_spastic"], cables=str(root / "patient_large.cables.toml")
-    )
-    s = s.with_changes(patients=patients).changed(
-        "trajectory", path="optimal", optimal=Optimal(reference="cross_body_reach")
-    )
-    planned_for = []
-    jla = s.changed("trajectory", path="cross_body_reach")
-
-    def optimal(scenario: Any, robot: Any, dt: float) -> Any:  # the optimiser, stood in for
-        planned_for.append(robot.cables)
-        return motion.build_trajectory(jla, robot, dt)
-
-    monkeypatch.setattr(motion, "optimal_trajectory", optimal)
-    plans: prepare_module.Plans = {}
-    a = prepare_module.prepare(s, "small_weak_aan", plans=plans)
-    b = prepare_module.prepare(s, "small_spastic_aan", plans=plans)
-    assert a.robot.cables != b.robot.cables
-    assert planned_for == [a.robot.cables, b.robot.cables]
-    assert a.plan is not b.plan
 
 
 def test_a_case_made_in_python_with_an_unknown_controller_or_patient_is_named() -> None:

@@ -230,14 +230,12 @@ class Scenario(Spec):
         """What the planned reference depends on: scenarios with equal keys share one plan.
 
         The sections the planner reads (the arm, the start, the trajectory), the duration and
-        the step the plan is sampled at, and the case's patient's body (their arm) and, for an
-        optimal motion (whose tensions are its controls), the patient's cable set; nothing
-        else.
+        the step the plan is sampled at, and the case's patient's body (their arm); nothing
+        else. (An optimal motion, whose tensions are its controls, would depend on the cable
+        set too; it has no patient: refused when read, :data:`PATIENT_NOT_OPTIMISED`.)
         """
         patient = self.patient_of(case)
         body: Any = None if patient is None else patient.body
-        if patient is not None and self.trajectory.path == "optimal":
-            body = (body, patient.cables)
         return (self.robot, self.initial, self.trajectory, self.duration, self.simulation.dt, body)
 
     # --- changing -----------------------------------------------------------------------
