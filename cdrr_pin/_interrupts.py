@@ -7,7 +7,11 @@ it. The interrupt is lost, and numba then fails with "no compiled object yet" be
 callback did not finish. Inside :func:`interruptible` a signal that arrives while the main
 thread holds numba's compiler lock is therefore not raised there: it is noted, and raised as
 soon as the outermost compilation releases the lock (at most one kernel's compilation later,
-with numba's cache complete). Everywhere else it is raised at once, as before.
+with numba's cache complete). Everywhere else it is raised at once, as before. If it is raised
+inside another callback whose exceptions Python ignores (a weakref callback of the import
+system's module locks, a ``__del__``, a garbage-collector callback: Python reports them to
+``sys.unraisablehook`` and goes on), the block's hook takes it back without a word and sends
+the signal again a moment later (:data:`AGAIN_AFTER`), so that it acts outside that callback.
 
 :func:`signals_held` holds SIGINT and SIGTERM back for a few file renames that must finish
 together, and delivers them after. It works at the level of Python's handlers, not of the
@@ -19,7 +23,9 @@ hold it.
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 from types import FrameType
@@ -30,18 +36,39 @@ from numba.core.compiler_lock import global_compiler_lock
 
 _LOCK_EVENT = "numba:compiler_lock"
 
+AGAIN_AFTER = 0.01
+"""How long after an ignored interrupt its signal is sent again [s] (the callback that
+ignored it has ended by then)."""
+
 
 class _Deferred:
     """The signal handler and the numba listener of one :func:`interruptible` block."""
 
     def __init__(self) -> None:
         self.pending = False
+        self.raised: list[tuple[KeyboardInterrupt, int]] = []  # the last one raised, its signal
 
     def handler(self, signum: int, frame: FrameType | None) -> None:
         if global_compiler_lock.is_locked():  # the main thread is compiling (signals run there)
             self.pending = True
             return
-        raise KeyboardInterrupt
+        exc = KeyboardInterrupt()
+        self.raised[:] = [(exc, signum)]
+        raise exc
+
+    def unraisable(self, unraisable: Any, previous: Any) -> None:
+        """``sys.unraisablehook``: an interrupt of ours raised where Python ignores exceptions
+        is sent again (its signal), silently; anything else goes to the previous hook."""
+        for exc, signum in self.raised:
+            if unraisable.exc_value is exc:
+                self.raised.clear()
+                # from another thread, a moment later: raised here, the handler would run
+                # inside this hook, whose exceptions Python ignores too
+                again = threading.Timer(AGAIN_AFTER, os.kill, (os.getpid(), signum))
+                again.daemon = True
+                again.start()
+                return
+        previous(unraisable)
 
     def released(self) -> None:
         """numba released its compiler lock: deliver a noted signal after the outermost one."""
@@ -76,6 +103,8 @@ def interruptible() -> Iterator[None]:
     deferred = _Deferred()
     listener = _Listener(deferred)
     event.register(_LOCK_EVENT, listener)
+    previous_hook = sys.unraisablehook
+    sys.unraisablehook = lambda u: deferred.unraisable(u, previous_hook)
     previous_term = signal.signal(signal.SIGTERM, deferred.handler)
     previous_int = signal.getsignal(signal.SIGINT)
     outer = isinstance(getattr(previous_int, "__self__", None), _Deferred)
@@ -86,6 +115,7 @@ def interruptible() -> Iterator[None]:
     finally:
         signal.signal(signal.SIGTERM, previous_term)
         signal.signal(signal.SIGINT, previous_int)
+        sys.unraisablehook = previous_hook
         event.unregister(_LOCK_EVENT, listener)
 
 

@@ -16,6 +16,8 @@ from __future__ import annotations
 import os
 import re
 import signal
+import sys
+import time
 
 import pytest
 from hostile_inputs import (
@@ -124,6 +126,44 @@ def test_an_interrupt_inside_a_ctypes_callback_of_the_compiler_is_delivered_afte
     finally:
         signal.signal(signal.SIGINT, previous)
     assert steps == ["callback finished", "compilation finished"]
+
+
+def test_an_interrupt_inside_a_callback_python_ignores_is_raised_after_it(capfd):
+    """A signal handled inside a weakref callback (as the import system's module-lock ones,
+    where CI once lost a sweep's Ctrl-C: 'Exception ignored in: <function
+    _get_module_lock.<locals>.cb>', then rc 0): Python ignores the callback's exception, so
+    the interrupt is sent again after the callback, silently."""
+    import weakref
+
+    from cdrr_pin._interrupts import interruptible
+
+    class Owner:
+        pass
+
+    steps: list[str] = []
+
+    def callback(ref: object) -> None:  # called while the last reference goes
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(10_000):  # the handler runs at one of these bytecodes
+            pass
+        steps.append("callback finished")  # never: the interrupt left the callback
+
+    hook = sys.unraisablehook
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with interruptible(), pytest.raises(KeyboardInterrupt):
+            owner = Owner()
+            ref = weakref.ref(owner, callback)
+            del owner
+            steps.append("after the callback")
+            time.sleep(5.0)  # the interrupt sent again arrives here (AGAIN_AFTER: 0.01 s)
+            steps.append("never reached")
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert ref() is None
+    assert steps == ["after the callback"]
+    assert "Exception ignored" not in capfd.readouterr().err
+    assert sys.unraisablehook is hook  # the block's hook is gone with it
 
 
 def test_sweep_after_an_interrupt_at_start_up_completes_on_rerun(tmp_path):
