@@ -46,21 +46,26 @@ class _Deferred:
 
     def __init__(self) -> None:
         self.pending = False
-        self.raised: list[tuple[KeyboardInterrupt, int]] = []  # the last one raised, its signal
+        # the id of the last interrupt raised (not the exception: its traceback would keep
+        # the frames it went through alive) and its signal
+        self.raised: list[tuple[int, int]] = []
 
     def handler(self, signum: int, frame: FrameType | None) -> None:
         if global_compiler_lock.is_locked():  # the main thread is compiling (signals run there)
             self.pending = True
             return
         exc = KeyboardInterrupt()
-        self.raised[:] = [(exc, signum)]
+        self.raised[:] = [(id(exc), signum)]
         raise exc
 
     def unraisable(self, unraisable: Any, previous: Any) -> None:
         """``sys.unraisablehook``: an interrupt of ours raised where Python ignores exceptions
         is sent again (its signal), silently; anything else goes to the previous hook."""
-        for exc, signum in self.raised:
-            if unraisable.exc_value is exc:
+        for ident, signum in self.raised:
+            if (
+                isinstance(unraisable.exc_value, KeyboardInterrupt)
+                and id(unraisable.exc_value) == ident
+            ):
                 self.raised.clear()
                 # from another thread, a moment later: raised here, the handler would run
                 # inside this hook, whose exceptions Python ignores too
