@@ -81,12 +81,16 @@ def test_ctrl_c_during_ipopt_is_an_interrupt_not_a_failed_request() -> None:
     problem = build_problem(symbolic_arm(robot), spec)
     guess = initial_guess(robot, spec, None)
     timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
+    # as in a terminal: pytest started in the background of a non-interactive shell inherits
+    # SIGINT ignored, which the solve leaves ignored on purpose
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     start = time.perf_counter()
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
             solve(robot, problem, guess)
+        assert time.perf_counter() - start < 60.0  # [s] IPOPT stopped at the interrupt
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
     finally:
         timer.cancel()
-    assert time.perf_counter() - start < 60.0  # [s] IPOPT stopped at the interrupt
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+        signal.signal(signal.SIGINT, previous)
